@@ -1,0 +1,69 @@
+"""Argument checks shared by the public functions: each error names the parameter and what it
+accepts, so a user sees which argument to fix."""
+
+from __future__ import annotations
+
+import math
+import numbers
+from typing import Any, Iterable
+
+import numpy as np
+
+
+def real(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name}: expected a real number, got {type(value).__name__}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"{name}: expected a finite number, got {value}")
+    return value
+
+
+def positive(name: str, value: Any) -> float:
+    value = real(name, value)
+    if value <= 0.0:
+        raise ValueError(f"{name}: expected a value > 0, got {value}")
+    return value
+
+
+def non_negative(name: str, value: Any) -> float:
+    value = real(name, value)
+    if value < 0.0:
+        raise ValueError(f"{name}: expected a value >= 0, got {value}")
+    return value
+
+
+def integer(name: str, value: Any, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise TypeError(f"{name}: expected an integer, got {type(value).__name__}")
+    if value < minimum:
+        raise ValueError(f"{name}: expected an integer >= {minimum}, got {value}")
+    return int(value)
+
+
+def choice(name: str, value: Any, options: Iterable[str]) -> str:
+    options = tuple(options)
+    if value not in options:
+        raise ValueError(f"{name}: expected one of {', '.join(map(repr, options))}, got {value!r}")
+    return str(value)
+
+
+def float_array(name: str, value: Any, ndim: int | tuple[int, ...]) -> np.ndarray:
+    """A C-contiguous float64 array of the given dimension(s), finite and non-empty."""
+    try:
+        array = np.asarray(value)
+    except Exception as exc:  # numpy raises several types for ragged or odd input
+        raise TypeError(f"{name}: expected an array of numbers ({exc})") from None
+    if array.dtype == object or not (np.issubdtype(array.dtype, np.number) or array.dtype == bool):
+        raise TypeError(f"{name}: expected an array of real numbers, got dtype {array.dtype}")
+    if np.iscomplexobj(array):
+        raise TypeError(f"{name}: expected real numbers, got complex values")
+    ndims = (ndim,) if isinstance(ndim, int) else ndim
+    if array.ndim not in ndims:
+        raise ValueError(f"{name}: expected an array with {' or '.join(map(str, ndims))} dimension(s), got shape {array.shape}")
+    if array.size == 0:
+        raise ValueError(f"{name}: expected a non-empty array")
+    array = np.ascontiguousarray(array, dtype=np.float64)
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name}: expected finite values, got NaN or infinity")
+    return array

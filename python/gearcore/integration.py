@@ -1,0 +1,92 @@
+"""Newmark integration of users' own linear models, on the same Rust kernels as :func:`simulate`."""
+
+from __future__ import annotations
+
+from typing import Union
+
+import numpy as np
+
+from . import _gearcore, _validate
+from .simulate import check_memory
+
+ArrayLike = Union[float, np.ndarray]
+
+
+def newmark(
+    m: ArrayLike,
+    c: ArrayLike,
+    k: ArrayLike,
+    f: np.ndarray,
+    dt: float,
+    u0: ArrayLike = 0.0,
+    v0: ArrayLike = 0.0,
+    gamma: float = 0.5,
+    beta: float = 0.25,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Integrate ``m u'' + c u' + k u = f(t)`` by the implicit Newmark method.
+
+    Parameters
+    ----------
+    m, c, k : float or (n, n) array
+        Mass (kg), damping (N s/m) and stiffness (N/m): scalars for one degree of freedom
+        (m > 0, c >= 0, k >= 0), or symmetric matrices with m positive definite.
+    f : array, shape (n_steps + 1,) or (n_steps + 1, n)
+        Load at every step, t = i dt, N.
+    dt : float
+        Step, s.
+    u0, v0 : float or (n,) array
+        Initial displacement (m) and velocity (m/s); the initial acceleration is the one of
+        equilibrium, (f[0] - c v0 - k u0) / m.
+    gamma, beta : float
+        Newmark parameters, gamma in [1/2, 1], beta in (0, 1/2]; (1/2, 1/4) is the
+        unconditionally stable average-acceleration rule, second order.
+
+    Returns
+    -------
+    u, v, a : ndarray
+        Displacement, velocity and acceleration at every step, shaped like ``f``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> u, v, a = newmark(1.0, 0.0, 4.0 * np.pi**2, np.zeros(1001), 1e-3, u0=1.0)
+    >>> round(float(u[1000]), 4)  # one period of a 1 Hz oscillator
+    1.0
+    """
+    dt = _validate.positive("dt", dt)
+    scalar = np.ndim(m) == 0
+    if scalar:
+        mass = _validate.positive("m", m)
+        damping = _validate.non_negative("c", c)
+        stiffness = _validate.non_negative("k", k)
+        force = _validate.float_array("f", f, 1)
+        n_steps = force.size - 1
+        if n_steps < 1:
+            raise ValueError("f: expected at least two samples (n_steps + 1 with n_steps >= 1)")
+        check_memory(3 * force.size, "this integration")
+        # One extra load sample lets the kernel take the step past the last one it records.
+        force = np.append(force, force[-1])
+        u, v, a, _, _ = _gearcore.integrate_sdof(
+            stiffness, mass, damping, 0.0, force, dt, 1.0 / dt, 1, force.size - 1,
+            u=_validate.real("u0", u0), v=_validate.real("v0", v0), gamma=gamma, beta=beta)
+        return u, v, a
+    matrices = [_validate.float_array(name, x, 2) for name, x in (("m", m), ("c", c), ("k", k))]
+    n = matrices[0].shape[0]
+    for name, x in zip("mck", matrices):
+        if x.shape != (n, n):
+            raise ValueError(f"{name}: expected a square ({n}, {n}) matrix like m, got shape {x.shape}")
+    force = _validate.float_array("f", f, 2)
+    if force.shape[1] != n or force.shape[0] < 2:
+        raise ValueError(f"f: expected shape (n_steps + 1, {n}) with n_steps >= 1, got {force.shape}")
+    check_memory(3 * force.size, "this integration")
+    initial = []
+    for name, x in (("u0", u0), ("v0", v0)):
+        x = np.broadcast_to(_validate.float_array(name, x, (0, 1)), (n,)) if np.ndim(x) == 0 else _validate.float_array(name, x, 1)
+        if x.shape != (n,):
+            raise ValueError(f"{name}: expected {n} values, got shape {x.shape}")
+        initial.append(x.tolist())
+    force = np.concatenate([force, force[-1:]])
+    u, v, a, _, _ = _gearcore.integrate_ndof(
+        0.0, *matrices, None, 0.0, 0.0, force, dt, 1.0 / dt, 1, force.shape[0] - 1,
+        u=initial[0], v=initial[1], gamma=gamma, beta=beta)
+    return u, v, a

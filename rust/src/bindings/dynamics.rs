@@ -1,0 +1,308 @@
+//! Bindings of the mesh stiffness timelines and the Newmark integrators.
+
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+
+use super::{detached, to_py_err};
+use crate::error::{try_zeros, GearError};
+use crate::force::Force;
+use crate::mesh_stiffness::{self as ms, Timeline};
+use crate::newmark::ndof::{self, MeshCoupling, Ndof, NdofOutput, NdofState};
+use crate::newmark::sdof::{self, Damping, Sdof, SdofOutput, SdofState};
+use crate::newmark::{Grid, Position, Scheme};
+
+/// RectangularMesh(k_max, k_min, contact_ratio, mesh_period, pinion, wheel)
+///
+/// The paper's rectangular mesh stiffness (N/m) with one stiffness factor per tooth.
+#[pyclass(frozen, module = "gearcore._gearcore")]
+#[derive(Clone)]
+pub struct RectangularMesh(ms::RectangularMesh);
+
+#[pymethods]
+impl RectangularMesh {
+    #[new]
+    #[pyo3(signature = (k_max, k_min, contact_ratio, mesh_period, pinion, wheel))]
+    fn new(k_max: f64, k_min: f64, contact_ratio: f64, mesh_period: f64, pinion: Vec<f64>, wheel: Vec<f64>) -> PyResult<Self> {
+        ms::RectangularMesh::new(k_max, k_min, contact_ratio, mesh_period, pinion, wheel)
+            .map(Self)
+            .map_err(to_py_err)
+    }
+
+    /// k(t) at each time t >= 0 (s), N/m.
+    fn stiffness_at<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let times = t.as_slice()?.to_vec();
+        let mesh = self.0.clone();
+        let k = detached(py, move || {
+            let mut k = try_zeros(times.len())?;
+            mesh.stiffness_at(&times, &mut k)?;
+            Ok(k)
+        })?;
+        Ok(k.into_pyarray(py))
+    }
+
+    /// Start time of segment j (s): segment 2n is cycle n's double contact, 2n + 1 its single.
+    fn segment_start(&self, j: u64) -> f64 {
+        self.0.segment_start(j)
+    }
+}
+
+/// FourierMesh(k_max, k_min, contact_ratio, mesh_period, harmonics)
+///
+/// The truncated Fourier series of the rectangular wave (paper eq. 4), N/m.
+#[pyclass(frozen, module = "gearcore._gearcore")]
+#[derive(Clone)]
+pub struct FourierMesh(ms::FourierMesh);
+
+#[pymethods]
+impl FourierMesh {
+    #[new]
+    #[pyo3(signature = (k_max, k_min, contact_ratio, mesh_period, harmonics))]
+    fn new(k_max: f64, k_min: f64, contact_ratio: f64, mesh_period: f64, harmonics: usize) -> PyResult<Self> {
+        ms::FourierMesh::new(k_max, k_min, contact_ratio, mesh_period, harmonics).map(Self).map_err(to_py_err)
+    }
+
+    /// k(t) at each time (s), N/m.
+    fn stiffness_at<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let times = t.as_slice()?.to_vec();
+        let mesh = self.0.clone();
+        let k = detached(py, move || Ok(times.iter().map(|&t| mesh.at(t)).collect::<Vec<f64>>()))?;
+        Ok(k.into_pyarray(py))
+    }
+}
+
+/// The stiffness of a run: a mesh timeline, a smooth series, or a constant (N/m).
+enum StiffnessArg {
+    Rectangular(ms::RectangularMesh),
+    Fourier(ms::FourierMesh),
+    Constant(f64),
+}
+
+impl StiffnessArg {
+    fn extract(obj: &Bound<'_, PyAny>) -> PyResult<Self> {
+        if let Ok(mesh) = obj.cast::<RectangularMesh>() {
+            return Ok(StiffnessArg::Rectangular(mesh.get().0.clone()));
+        }
+        if let Ok(mesh) = obj.cast::<FourierMesh>() {
+            return Ok(StiffnessArg::Fourier(mesh.get().0.clone()));
+        }
+        if let Ok(k) = obj.extract::<f64>() {
+            return Ok(StiffnessArg::Constant(k));
+        }
+        Err(PyTypeError::new_err("stiffness: expected a RectangularMesh, a FourierMesh or a float"))
+    }
+}
+
+fn force_from(values: &[f64], interval: Option<f64>, dim: usize) -> Result<Force<'_>, GearError> {
+    match interval {
+        Some(interval) => Ok(Force::Sampled { interval, values }),
+        None if values.len() == dim => Ok(Force::Constant(values)),
+        None => Err(GearError::invalid("force", format!("{dim} values for a constant load, or a force_interval"))),
+    }
+}
+
+/// Output buffers, allocated before the run so that a refused allocation is a MemoryError.
+fn buffers(n: usize, wanted: bool) -> Result<Vec<f64>, GearError> {
+    try_zeros(if wanted { n } else { 0 })
+}
+
+type SdofResult<'py> =
+    (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, (u64, f64, f64));
+
+/// integrate_sdof(stiffness, mass, damping_constant, damping_proportional, force, force_interval,
+///                fs, substeps, n_out, step=0, u=0.0, v=0.0, record=True, gamma=0.5, beta=0.25)
+///
+/// Newmark integration of `m q'' + c(k) q' + k(t) q = F(t)` over `n_out` output samples at
+/// `fs` Hz, `substeps` internal steps each, from internal step `step` in state (u, v).
+/// Returns (u, v, a, k) at the samples (empty when `record` is false) and the end state
+/// (step, u, v), which continues the run bit for bit.
+#[pyfunction]
+#[pyo3(signature = (stiffness, mass, damping_constant, damping_proportional, force, force_interval, fs, substeps, n_out, step=0, u=0.0, v=0.0, record=true, gamma=0.5, beta=0.25))]
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_sdof<'py>(
+    py: Python<'py>,
+    stiffness: &Bound<'py, PyAny>,
+    mass: f64,
+    damping_constant: f64,
+    damping_proportional: f64,
+    force: PyReadonlyArray1<'py, f64>,
+    force_interval: Option<f64>,
+    fs: f64,
+    substeps: u64,
+    n_out: usize,
+    step: u64,
+    u: f64,
+    v: f64,
+    record: bool,
+    gamma: f64,
+    beta: f64,
+) -> PyResult<SdofResult<'py>> {
+    let stiffness = StiffnessArg::extract(stiffness)?;
+    // Copied: Python may write to its array while the GIL is released.
+    let force_values = force.as_slice()?.to_vec();
+    let (u_out, v_out, a_out, k_out, end) = detached(py, move || {
+        let scheme = Scheme::new(gamma, beta)?;
+        let grid = Grid::new(fs, substeps)?;
+        let system = Sdof {
+            mass,
+            damping: Damping::new(damping_constant, damping_proportional)?,
+            force: force_from(&force_values, force_interval, 1)?,
+        };
+        let (mut uo, mut vo, mut ao, mut ko) =
+            (buffers(n_out, record)?, buffers(n_out, record)?, buffers(n_out, record)?, buffers(n_out, record)?);
+        let out = SdofOutput { u: &mut uo, v: &mut vo, a: &mut ao, k: &mut ko };
+        let state = match &stiffness {
+            StiffnessArg::Rectangular(mesh) => run_sdof(&system, scheme, mesh, &grid, step, u, v, n_out, out)?,
+            StiffnessArg::Constant(k) => run_sdof(&system, scheme, &ms::ConstantStiffness(*k), &grid, step, u, v, n_out, out)?,
+            StiffnessArg::Fourier(mesh) => {
+                // A smooth stiffness has no segments; the position only carries the step.
+                let mut state = SdofState { position: Position { step, segment: 0 }, u, v };
+                sdof::integrate_smooth(&system, scheme, &|t| mesh.at(t), &grid, &mut state, n_out, out)?;
+                state
+            }
+        };
+        Ok((uo, vo, ao, ko, (state.position.step, state.u, state.v)))
+    })?;
+    Ok((u_out.into_pyarray(py), v_out.into_pyarray(py), a_out.into_pyarray(py), k_out.into_pyarray(py), end))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run_sdof<T: Timeline>(
+    system: &Sdof,
+    scheme: Scheme,
+    timeline: &T,
+    grid: &Grid,
+    step: u64,
+    u: f64,
+    v: f64,
+    n_out: usize,
+    out: SdofOutput,
+) -> Result<SdofState, GearError> {
+    let mut state = SdofState::new(timeline, grid, step, u, v)?;
+    sdof::integrate(system, scheme, timeline, grid, &mut state, n_out, out)?;
+    Ok(state)
+}
+
+type NdofResult<'py> = (
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    (u64, Vec<f64>, Vec<f64>, Vec<f64>),
+);
+
+/// integrate_ndof(stiffness, m, c, k, mesh_direction, mesh_damping_constant,
+///                mesh_damping_proportional, force, force_interval, fs, substeps, n_out,
+///                step=0, u=None, v=None, a=None, record=True, gamma=0.5, beta=0.25)
+///
+/// Newmark integration of `M u'' + (C0 + c(k) d d^T) u' + (K0 + k(t) d d^T) u = f(t)`.
+/// `m`, `c`, `k` are (n, n); `mesh_direction` is d, (n,) or None for no mesh term; `force` is
+/// (1, n) constant or (samples, n) every `force_interval` s. `a` defaults to the acceleration
+/// of equilibrium. Returns (u, v, a) as (n_out, n) arrays, k at the samples, and the end
+/// state (step, u, v, a).
+#[pyfunction]
+#[pyo3(signature = (stiffness, m, c, k, mesh_direction, mesh_damping_constant, mesh_damping_proportional, force, force_interval, fs, substeps, n_out, step=0, u=None, v=None, a=None, record=true, gamma=0.5, beta=0.25))]
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_ndof<'py>(
+    py: Python<'py>,
+    stiffness: &Bound<'py, PyAny>,
+    m: PyReadonlyArray2<'py, f64>,
+    c: PyReadonlyArray2<'py, f64>,
+    k: PyReadonlyArray2<'py, f64>,
+    mesh_direction: Option<PyReadonlyArray1<'py, f64>>,
+    mesh_damping_constant: f64,
+    mesh_damping_proportional: f64,
+    force: PyReadonlyArray2<'py, f64>,
+    force_interval: Option<f64>,
+    fs: f64,
+    substeps: u64,
+    n_out: usize,
+    step: u64,
+    u: Option<Vec<f64>>,
+    v: Option<Vec<f64>>,
+    a: Option<Vec<f64>>,
+    record: bool,
+    gamma: f64,
+    beta: f64,
+) -> PyResult<NdofResult<'py>> {
+    let stiffness = StiffnessArg::extract(stiffness)?;
+    let n = m.shape()[0];
+    for (name, shape) in [("m", m.shape()), ("c", c.shape()), ("k", k.shape())] {
+        if shape != [n, n] {
+            return Err(to_py_err(GearError::invalid(name, format!("a square {n} x {n} matrix, got {shape:?}"))));
+        }
+    }
+    if force.shape()[1] != n {
+        return Err(to_py_err(GearError::invalid("force", format!("rows of {n} values, got {:?}", force.shape()))));
+    }
+    let (m, c, k) = (m.as_slice()?.to_vec(), c.as_slice()?.to_vec(), k.as_slice()?.to_vec());
+    let direction = match &mesh_direction {
+        Some(d) => Some(d.as_slice()?.to_vec()),
+        None => None,
+    };
+    let force_values = force.as_slice()?.to_vec();
+    let (uo, vo, ao, ko, end) = detached(py, move || {
+        let scheme = Scheme::new(gamma, beta)?;
+        let grid = Grid::new(fs, substeps)?;
+        let mesh = match &direction {
+            Some(direction) => Some(MeshCoupling {
+                direction,
+                damping: Damping::new(mesh_damping_constant, mesh_damping_proportional)?,
+            }),
+            None => None,
+        };
+        let system = Ndof {
+            n,
+            mass: &m,
+            damping: &c,
+            stiffness: &k,
+            mesh,
+            force: force_from(&force_values, force_interval, n)?,
+        };
+        let samples = n_out.checked_mul(n).ok_or(GearError::OutOfMemory { bytes: u128::MAX })?;
+        let (mut uo, mut vo, mut ao, mut ko) =
+            (buffers(samples, record)?, buffers(samples, record)?, buffers(samples, record)?, buffers(n_out, record)?);
+        let out = NdofOutput { u: &mut uo, v: &mut vo, a: &mut ao, k: &mut ko };
+        let u0 = u.unwrap_or_else(|| vec![0.0; n]);
+        let v0 = v.unwrap_or_else(|| vec![0.0; n]);
+        let state = match &stiffness {
+            StiffnessArg::Rectangular(mesh) => run_ndof(&system, scheme, mesh, &grid, step, u0, v0, a, n_out, out)?,
+            StiffnessArg::Constant(k) => {
+                run_ndof(&system, scheme, &ms::ConstantStiffness(*k), &grid, step, u0, v0, a, n_out, out)?
+            }
+            StiffnessArg::Fourier(_) => {
+                return Err(GearError::invalid("stiffness", "a RectangularMesh or a constant for N-DOF models"))
+            }
+        };
+        let rows = if record { n_out } else { 0 };
+        let shape = |x: Vec<f64>| Array2::from_shape_vec((rows, n), x).expect("buffer sized rows x n");
+        Ok((shape(uo), shape(vo), shape(ao), ko, (state.position.step, state.u, state.v, state.a)))
+    })?;
+    Ok((uo.into_pyarray(py), vo.into_pyarray(py), ao.into_pyarray(py), ko.into_pyarray(py), end))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run_ndof<T: Timeline>(
+    system: &Ndof,
+    scheme: Scheme,
+    timeline: &T,
+    grid: &Grid,
+    step: u64,
+    u: Vec<f64>,
+    v: Vec<f64>,
+    a: Option<Vec<f64>>,
+    n_out: usize,
+    out: NdofOutput,
+) -> Result<NdofState, GearError> {
+    let mut state = NdofState::new(system, timeline, grid, step, u, v)?;
+    if let Some(a) = a {
+        if a.len() != system.n {
+            return Err(GearError::invalid("a", format!("{} values, got {}", system.n, a.len())));
+        }
+        crate::error::check_finite("a", &a)?;
+        state.a = a;
+    }
+    ndof::integrate(system, scheme, timeline, grid, &mut state, n_out, out)?;
+    Ok(state)
+}

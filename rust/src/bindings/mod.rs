@@ -1,0 +1,45 @@
+//! The Python extension `gearcore._gearcore`: the only place that names pyo3 and numpy.
+//!
+//! Each function borrows its arrays, calls a kernel with the GIL released, and moves the
+//! result vectors into numpy arrays without copying. Validation is the kernels' job; here
+//! `GearError` becomes one Python exception per kind (see [`to_py_err`]).
+
+mod dynamics;
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use pyo3::exceptions::{PyMemoryError, PyValueError};
+use pyo3::prelude::*;
+
+use crate::error::GearError;
+
+pyo3::create_exception!(
+    gearcore,
+    SolverError,
+    PyValueError,
+    "A linear solve failed: an effective stiffness matrix that is not positive definite."
+);
+
+pub(crate) fn to_py_err(err: GearError) -> PyErr {
+    match err {
+        GearError::InvalidArgument { .. } => PyValueError::new_err(err.to_string()),
+        GearError::OutOfMemory { .. } => PyMemoryError::new_err(err.to_string()),
+        GearError::Solver(_) => SolverError::new_err(err.to_string()),
+    }
+}
+
+/// Run `work` with the GIL released. A panic would be a bug in a kernel; it is reported as a
+/// `SolverError` instead of a `PanicException`, which `except Exception` does not catch.
+pub(crate) fn detached<T: Send>(py: Python<'_>, work: impl FnOnce() -> Result<T, GearError> + Send) -> PyResult<T> {
+    py.detach(|| catch_unwind(AssertUnwindSafe(work)))
+        .unwrap_or_else(|_| Err(GearError::Solver("internal error in a gearcore kernel (please report it)".into())))
+        .map_err(to_py_err)
+}
+
+#[pymodule]
+mod _gearcore {
+    #[pymodule_export]
+    use super::dynamics::{integrate_ndof, integrate_sdof, FourierMesh, RectangularMesh};
+    #[pymodule_export]
+    use super::SolverError;
+}

@@ -1,0 +1,224 @@
+//! Implicit Newmark integration of linear systems whose stiffness is piecewise constant in time.
+//!
+//! One step of length h from (u, v, a) with the coefficients of the step's end held over it,
+//! in the predictor-corrector (acceleration) form of the scheme:
+//!
+//! ```text
+//! u~ = u + h v + h^2 (1/2 - beta) a        v~ = v + h (1 - gamma) a
+//! (M + gamma h C + beta h^2 K) a1 = F1 - C v~ - K u~
+//! u1 = u~ + beta h^2 a1                    v1 = v~ + gamma h a1
+//! ```
+//!
+//! It is the same scheme as the displacement form of MODEL.md section 4 (that one's effective
+//! stiffness is this matrix divided by beta h^2), but it never divides by h^2: a step a few ulps
+//! long, which a breakpoint within rounding of a grid point creates, stays harmless.
+//!
+//! The time grid has internal steps of `1 / rate` and an output sample every `substeps` steps.
+//! [`drive`] walks it: it lands on every output sample and on every stiffness breakpoint
+//! (short steps before and after a breakpoint that falls between two grid points), makes the
+//! acceleration consistent with the new stiffness after each jump, and leaves the regular steps
+//! in between to the system's fast path. Breakpoints closer than [`MERGE`] steps to a grid
+//! point are taken to lie on it, so the sample there reports the level that starts there.
+
+pub mod ndof;
+pub mod sdof;
+
+use crate::error::{check_positive, GearError, Result};
+use crate::mesh_stiffness::Timeline;
+
+/// Breakpoints within this fraction of a step of a grid point are moved onto it.
+pub const MERGE: f64 = 1e-6;
+
+/// The Newmark parameters; the default is the average acceleration rule (1/2, 1/4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scheme {
+    pub gamma: f64,
+    pub beta: f64,
+}
+
+impl Default for Scheme {
+    fn default() -> Self {
+        Scheme { gamma: 0.5, beta: 0.25 }
+    }
+}
+
+impl Scheme {
+    /// `gamma` in [1/2, 1] (below 1/2 the scheme is unstable) and `beta` in (0, 1/2];
+    /// 2 beta >= gamma makes it unconditionally stable.
+    pub fn new(gamma: f64, beta: f64) -> Result<Self> {
+        if !(0.5..=1.0).contains(&gamma) {
+            return Err(GearError::invalid("gamma", format!("a value in [0.5, 1], got {gamma}")));
+        }
+        if !(beta > 0.0 && beta <= 0.5) {
+            return Err(GearError::invalid("beta", format!("a value in (0, 0.5], got {beta}")));
+        }
+        Ok(Scheme { gamma, beta })
+    }
+}
+
+/// Internal steps of `1 / rate` s with an output sample every `substeps` of them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Grid {
+    rate: f64,
+    substeps: u64,
+}
+
+impl Grid {
+    /// `fs` is the output rate in Hz; the internal rate is `fs * substeps`.
+    pub fn new(fs: f64, substeps: u64) -> Result<Self> {
+        check_positive("fs", fs)?;
+        if substeps == 0 {
+            return Err(GearError::invalid("substeps", "an integer >= 1"));
+        }
+        Ok(Grid { rate: fs * substeps as f64, substeps })
+    }
+
+    /// Internal steps per second.
+    pub fn rate(&self) -> f64 {
+        self.rate
+    }
+
+    pub fn substeps(&self) -> u64 {
+        self.substeps
+    }
+
+    /// Time of internal step `step`, s.
+    pub fn time(&self, step: u64) -> f64 {
+        step as f64 / self.rate
+    }
+
+    /// The regular step length, s.
+    pub fn step_length(&self) -> f64 {
+        1.0 / self.rate
+    }
+}
+
+/// Where a run stands: the internal step reached and the stiffness segment in force there.
+/// Together with the system's (u, v) it is all a run needs to continue, bit for bit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Position {
+    pub step: u64,
+    pub segment: u64,
+}
+
+impl Position {
+    /// The position at internal step `step`, with the segment that is in force there.
+    pub fn at_step<T: Timeline>(timeline: &T, grid: &Grid, step: u64) -> Self {
+        let mut segment = timeline.segment_at(grid.time(step));
+        while on_or_before(timeline.segment_start(segment + 1), grid, step) {
+            segment += 1;
+        }
+        Position { step, segment }
+    }
+
+    pub(crate) fn check_on_output(&self, grid: &Grid) -> Result<()> {
+        if self.step % grid.substeps != 0 {
+            return Err(GearError::invalid(
+                "state",
+                format!("a state on an output sample (step a multiple of {})", grid.substeps),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Whether a breakpoint at `t` takes effect at grid step `step` or before it.
+fn on_or_before(t: f64, grid: &Grid, step: u64) -> bool {
+    t * grid.rate <= step as f64 + MERGE
+}
+
+/// What [`drive`] needs from a system: its fast regular steps, a step of any length, a change
+/// of stiffness, and the recording of an output sample.
+pub(crate) trait Stepper {
+    /// Put stiffness `k` (N/m) in force at time `t` and make the acceleration consistent.
+    fn set_stiffness(&mut self, k: f64, t: f64) -> Result<()>;
+    /// `count` regular steps starting at internal step `from`.
+    fn regular_steps(&mut self, grid: &Grid, from: u64, count: u64);
+    /// One step from `t0` to `t1` with the stiffness in force.
+    fn step_between(&mut self, t0: f64, t1: f64) -> Result<()>;
+    /// Record the state at time `t` as output sample `index`.
+    fn record(&mut self, index: usize, t: f64);
+}
+
+/// Advance `stepper` by `n_out` output samples from `position`, recording the sample at the
+/// start and every `substeps` steps after it (not the one at the end, which starts the next
+/// call). The stepper must hold the stiffness of `position.segment` on entry.
+pub(crate) fn drive<S: Stepper, T: Timeline>(
+    stepper: &mut S,
+    timeline: &T,
+    grid: &Grid,
+    position: &mut Position,
+    n_out: usize,
+) -> Result<()> {
+    position.check_on_output(grid)?;
+    let end = (n_out as u64)
+        .checked_mul(grid.substeps)
+        .and_then(|n| n.checked_add(position.step))
+        .ok_or_else(|| GearError::invalid("duration", "fewer than 2^64 internal steps"))?;
+    let mut next_record = position.step;
+    let mut recorded = 0;
+    loop {
+        // Segments are half-open: a breakpoint on this grid point takes effect before recording.
+        while on_or_before(timeline.segment_start(position.segment + 1), grid, position.step) {
+            position.segment += 1;
+            stepper.set_stiffness(timeline.segment_stiffness(position.segment), grid.time(position.step))?;
+        }
+        if position.step == next_record && recorded < n_out {
+            stepper.record(recorded, grid.time(position.step));
+            recorded += 1;
+            next_record += grid.substeps;
+        }
+        if position.step == end {
+            return Ok(());
+        }
+        let x = timeline.segment_start(position.segment + 1) * grid.rate;
+        // The first grid point not before the breakpoint (x > step + MERGE here).
+        let landing = if x.is_finite() { (x - MERGE).ceil() as u64 } else { u64::MAX };
+        let merged = landing as f64 - x <= MERGE;
+        let free_until = if merged { landing } else { landing - 1 };
+        let target = free_until.min(next_record).min(end);
+        if target > position.step {
+            stepper.regular_steps(grid, position.step, target - position.step);
+            position.step = target;
+            continue;
+        }
+        // The breakpoint, and maybe more after it, lies strictly inside the next step.
+        let t_end = grid.time(position.step + 1);
+        let mut t = grid.time(position.step);
+        loop {
+            let tb = timeline.segment_start(position.segment + 1);
+            if tb * grid.rate >= (position.step + 1) as f64 - MERGE {
+                break; // on (or merged onto) the next grid point or later: handled on arrival
+            }
+            if tb > t {
+                stepper.step_between(t, tb)?;
+                t = tb;
+            }
+            position.segment += 1;
+            stepper.set_stiffness(timeline.segment_stiffness(position.segment), t)?;
+        }
+        stepper.step_between(t, t_end)?;
+        position.step += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scheme_rejects_unstable_or_meaningless_parameters() {
+        assert!(Scheme::new(0.4, 0.25).is_err());
+        assert!(Scheme::new(0.5, 0.0).is_err());
+        assert!(Scheme::new(f64::NAN, 0.25).is_err());
+        assert!(Scheme::new(0.5, 1.0 / 6.0).is_ok());
+    }
+
+    #[test]
+    fn grid_times_are_exact_fractions() {
+        let grid = Grid::new(20_000.0, 64).unwrap();
+        assert_eq!(grid.time(64 * 12_000), 0.6);
+        assert!(Grid::new(0.0, 1).is_err());
+        assert!(Grid::new(1.0, 0).is_err());
+    }
+}

@@ -1,0 +1,287 @@
+//! One degree of freedom: `m q'' + c(t) q' + k(t) q = F(t)`, the paper's elastic mode.
+//!
+//! With the stiffness level and the step length fixed, a Newmark step is an affine map of
+//! (u, v): the acceleration at the start of a step is not free, it is the one that satisfies
+//! the equation of motion there, `a = (F - c v - k u) / m`. The map's eight coefficients are
+//! computed once per (level, step length) by applying the step of [`step`] to unit inputs, so
+//! a regular step costs four multiply-adds instead of the textbook's chain of ten operations.
+//! The acceleration is only formed where a sample is recorded.
+
+use std::collections::HashMap;
+
+use super::{drive, Grid, Position, Scheme, Stepper};
+use crate::error::{check_non_negative, check_positive, GearError, Result};
+use crate::force::Force;
+use crate::mesh_stiffness::Timeline;
+
+/// Damping `c(k) = constant + proportional * k`, in N s/m (proportional in s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Damping {
+    pub constant: f64,
+    pub proportional: f64,
+}
+
+impl Damping {
+    pub fn new(constant: f64, proportional: f64) -> Result<Self> {
+        check_non_negative("damping constant", constant)?;
+        check_non_negative("damping proportional", proportional)?;
+        Ok(Damping { constant, proportional })
+    }
+
+    pub fn at(&self, k: f64) -> f64 {
+        self.constant + self.proportional * k
+    }
+}
+
+/// The system: mass (kg), damping law and load (N).
+#[derive(Debug, Clone, Copy)]
+pub struct Sdof<'a> {
+    pub mass: f64,
+    pub damping: Damping,
+    pub force: Force<'a>,
+}
+
+/// The state of a run: its position on the grid and the displacement (m) and velocity (m/s).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SdofState {
+    pub position: Position,
+    pub u: f64,
+    pub v: f64,
+}
+
+impl SdofState {
+    /// The state at internal step `step` with displacement `u` and velocity `v`.
+    pub fn new<T: Timeline>(timeline: &T, grid: &Grid, step: u64, u: f64, v: f64) -> Result<Self> {
+        crate::error::check_finite("u0", &[u])?;
+        crate::error::check_finite("v0", &[v])?;
+        Ok(SdofState { position: Position::at_step(timeline, grid, step), u, v })
+    }
+
+    /// The acceleration that the equation of motion gives in this state, m/s^2.
+    pub fn acceleration<T: Timeline>(&self, system: &Sdof, timeline: &T, grid: &Grid) -> f64 {
+        let k = timeline.segment_stiffness(self.position.segment);
+        let t = grid.time(self.position.step);
+        (system.force.scalar(t) - system.damping.at(k) * self.v - k * self.u) / system.mass
+    }
+}
+
+/// Where the samples go: each slice is empty (not wanted) or one value per output sample.
+#[derive(Debug, Default)]
+pub struct SdofOutput<'o> {
+    pub u: &'o mut [f64],
+    pub v: &'o mut [f64],
+    pub a: &'o mut [f64],
+    pub k: &'o mut [f64],
+}
+
+/// One Newmark step of length `h` from (u, v) under load `f0` to the end load `f1`, with
+/// constant (m, c, k). Returns (u1, v1).
+pub fn step(scheme: Scheme, m: f64, c: f64, k: f64, h: f64, u: f64, v: f64, f0: f64, f1: f64) -> (f64, f64) {
+    let Scheme { gamma, beta } = scheme;
+    let a = (f0 - c * v - k * u) / m;
+    let u_pred = u + h * v + h * h * (0.5 - beta) * a;
+    let v_pred = v + h * (1.0 - gamma) * a;
+    let a1 = (f1 - c * v_pred - k * u_pred) / (m + gamma * h * c + beta * h * h * k);
+    (u_pred + beta * h * h * a1, v_pred + gamma * h * a1)
+}
+
+/// A regular step as an affine map: `u1 = uu u + uv v + uf0 F0 + uf1 F1`, likewise v1.
+#[derive(Debug, Clone, Copy)]
+struct StepMap {
+    uu: f64,
+    uv: f64,
+    uf0: f64,
+    uf1: f64,
+    vu: f64,
+    vv: f64,
+    vf0: f64,
+    vf1: f64,
+}
+
+impl StepMap {
+    fn new(scheme: Scheme, m: f64, c: f64, k: f64, h: f64) -> Self {
+        let column = |u, v, f0, f1| step(scheme, m, c, k, h, u, v, f0, f1);
+        let (uu, vu) = column(1.0, 0.0, 0.0, 0.0);
+        let (uv, vv) = column(0.0, 1.0, 0.0, 0.0);
+        let (uf0, vf0) = column(0.0, 0.0, 1.0, 0.0);
+        let (uf1, vf1) = column(0.0, 0.0, 0.0, 1.0);
+        StepMap { uu, uv, uf0, uf1, vu, vv, vf0, vf1 }
+    }
+}
+
+struct SdofStepper<'s, 'o> {
+    system: &'s Sdof<'s>,
+    scheme: Scheme,
+    h: f64,
+    u: f64,
+    v: f64,
+    k: f64,
+    c: f64,
+    map: StepMap,
+    maps: HashMap<u64, StepMap>,
+    out: SdofOutput<'o>,
+}
+
+impl SdofStepper<'_, '_> {
+    #[inline(always)]
+    fn apply(&mut self, f0: f64, f1: f64) {
+        let m = &self.map;
+        let (u, v) = (self.u, self.v);
+        self.u = m.uu * u + m.uv * v + (m.uf0 * f0 + m.uf1 * f1);
+        self.v = m.vu * u + m.vv * v + (m.vf0 * f0 + m.vf1 * f1);
+    }
+}
+
+impl Stepper for SdofStepper<'_, '_> {
+    fn set_stiffness(&mut self, k: f64, _t: f64) -> Result<()> {
+        check_non_negative("stiffness", k)?;
+        let (scheme, m, h) = (self.scheme, self.system.mass, self.h);
+        let c = self.system.damping.at(k);
+        self.map = *self.maps.entry(k.to_bits()).or_insert_with(|| StepMap::new(scheme, m, c, k, h));
+        self.k = k;
+        self.c = c;
+        Ok(())
+    }
+
+    fn regular_steps(&mut self, grid: &Grid, from: u64, count: u64) {
+        match self.system.force {
+            Force::Constant(f) => {
+                let f = f[0];
+                for _ in 0..count {
+                    self.apply(f, f);
+                }
+            }
+            force => {
+                let mut f0 = force.scalar(grid.time(from));
+                for s in from + 1..=from + count {
+                    let f1 = force.scalar(grid.time(s));
+                    self.apply(f0, f1);
+                    f0 = f1;
+                }
+            }
+        }
+    }
+
+    fn step_between(&mut self, t0: f64, t1: f64) -> Result<()> {
+        let force = &self.system.force;
+        (self.u, self.v) =
+            step(self.scheme, self.system.mass, self.c, self.k, t1 - t0, self.u, self.v, force.scalar(t0), force.scalar(t1));
+        Ok(())
+    }
+
+    fn record(&mut self, index: usize, t: f64) {
+        let out = &mut self.out;
+        if !out.u.is_empty() {
+            out.u[index] = self.u;
+        }
+        if !out.v.is_empty() {
+            out.v[index] = self.v;
+        }
+        if !out.a.is_empty() {
+            out.a[index] = (self.system.force.scalar(t) - self.c * self.v - self.k * self.u) / self.system.mass;
+        }
+        if !out.k.is_empty() {
+            out.k[index] = self.k;
+        }
+    }
+}
+
+/// Integrate `system` over `n_out` output samples from `state`, which is advanced to the end.
+///
+/// The samples recorded are those at the start state and every `grid.substeps()` internal
+/// steps after it; the end state is the first sample of the next call, so a run cut into
+/// chunks gives the same numbers, bit for bit, as one run.
+pub fn integrate<T: Timeline>(
+    system: &Sdof,
+    scheme: Scheme,
+    timeline: &T,
+    grid: &Grid,
+    state: &mut SdofState,
+    n_out: usize,
+    out: SdofOutput,
+) -> Result<()> {
+    check_positive("m", system.mass)?;
+    for (name, slice) in [("u", &out.u), ("v", &out.v), ("a", &out.a), ("k", &out.k)] {
+        if !slice.is_empty() && slice.len() != n_out {
+            return Err(GearError::invalid(format!("output {name}"), format!("{n_out} samples or none")));
+        }
+    }
+    let t_end = grid.time(state.position.step + n_out as u64 * grid.substeps());
+    system.force.validate(1, t_end)?;
+    let mut stepper = SdofStepper {
+        system,
+        scheme,
+        h: grid.step_length(),
+        u: state.u,
+        v: state.v,
+        k: 0.0,
+        c: 0.0,
+        map: StepMap::new(scheme, system.mass, 0.0, 0.0, grid.step_length()),
+        maps: HashMap::new(),
+        out,
+    };
+    let t0 = grid.time(state.position.step);
+    stepper.set_stiffness(timeline.segment_stiffness(state.position.segment), t0)?;
+    let mut position = state.position;
+    drive(&mut stepper, timeline, grid, &mut position, n_out)?;
+    *state = SdofState { position, u: stepper.u, v: stepper.v };
+    Ok(())
+}
+
+/// A stiffness that varies within each step (the Fourier series of the mesh): k and c are
+/// evaluated at every step's end, and the acceleration is carried as state.
+pub fn integrate_smooth(
+    system: &Sdof,
+    scheme: Scheme,
+    stiffness: &dyn Fn(f64) -> f64,
+    grid: &Grid,
+    state: &mut SdofState,
+    n_out: usize,
+    out: SdofOutput,
+) -> Result<()> {
+    check_positive("m", system.mass)?;
+    state.position.check_on_output(grid)?;
+    for (name, slice) in [("u", &out.u), ("v", &out.v), ("a", &out.a), ("k", &out.k)] {
+        if !slice.is_empty() && slice.len() != n_out {
+            return Err(GearError::invalid(format!("output {name}"), format!("{n_out} samples or none")));
+        }
+    }
+    let start = state.position.step;
+    let n_steps = n_out as u64 * grid.substeps();
+    system.force.validate(1, grid.time(start + n_steps))?;
+    let Scheme { gamma, beta } = scheme;
+    let (m, h) = (system.mass, grid.step_length());
+    let (mut u, mut v) = (state.u, state.v);
+    let mut t = grid.time(start);
+    let mut k = stiffness(t);
+    let mut c = system.damping.at(k);
+    let mut a = (system.force.scalar(t) - c * v - k * u) / m;
+    for s in 0..=n_steps {
+        if s % grid.substeps() == 0 && s < n_steps {
+            let i = (s / grid.substeps()) as usize;
+            for (slice, value) in [(&mut *out.u, u), (&mut *out.v, v), (&mut *out.a, a), (&mut *out.k, k)] {
+                if !slice.is_empty() {
+                    slice[i] = value;
+                }
+            }
+        }
+        if s == n_steps {
+            break;
+        }
+        t = grid.time(start + s + 1);
+        k = stiffness(t);
+        if !(k.is_finite() && k >= 0.0) {
+            return Err(GearError::invalid("stiffness", format!("finite values >= 0, got {k} at t = {t} s")));
+        }
+        c = system.damping.at(k);
+        let u_pred = u + h * v + h * h * (0.5 - beta) * a;
+        let v_pred = v + h * (1.0 - gamma) * a;
+        a = (system.force.scalar(t) - c * v_pred - k * u_pred) / (m + gamma * h * c + beta * h * h * k);
+        u = u_pred + beta * h * h * a;
+        v = v_pred + gamma * h * a;
+    }
+    state.position.step = start + n_steps;
+    state.u = u;
+    state.v = v;
+    Ok(())
+}
