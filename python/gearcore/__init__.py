@@ -12,7 +12,7 @@ from ._gearcore import SolverError
 from .defects import DistributedDefect, LocalizedDefect, tooth_factors
 from .gear import GearPair
 from .integration import newmark
-from .simulate import SimulationResult, default_substeps, simulate
+from .simulation import SimulationResult, default_substeps, simulate
 from .stiffness import FourierStiffness, RectangularStiffness, mesh_stiffness
 
 __version__ = "0.1.0"

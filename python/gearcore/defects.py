@@ -131,7 +131,7 @@ def tooth_factors(pair: GearPair, defects: Iterable[Defect]) -> tuple[np.ndarray
     Examples
     --------
     >>> pinion, wheel = tooth_factors(GearPair(), [LocalizedDefect("pinion", 3, 0.3)])
-    >>> pinion[3], wheel.min()
+    >>> float(pinion[3]), float(wheel.min())
     (0.7, 1.0)
     """
     factors = {"pinion": np.ones(pair.z1), "wheel": np.ones(pair.z2)}

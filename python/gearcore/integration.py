@@ -7,7 +7,7 @@ from typing import Union
 import numpy as np
 
 from . import _gearcore, _validate
-from .simulate import check_memory
+from .simulation import check_memory
 
 ArrayLike = Union[float, np.ndarray]
 

@@ -31,7 +31,7 @@ from .stiffness import FourierStiffness, RectangularStiffness, Stiffness
 Torque = Union[float, Callable[[np.ndarray], np.ndarray]]
 
 #: Internal steps per period of the fastest local natural frequency, the default accuracy.
-STEPS_PER_NATURAL_PERIOD = 256
+STEPS_PER_NATURAL_PERIOD = 1000
 #: Time constants of the slowest decay dropped from the start by default.
 DISCARDED_TIME_CONSTANTS = 20.0
 
@@ -161,9 +161,9 @@ def simulate(
     fs : float
         Output sampling rate, Hz.
     substeps : int, optional
-        Internal Newmark steps per output sample. Default: :func:`default_substeps`, 256
-        steps per period of the fastest local natural frequency (54 at fs = 20 kHz for the
-        paper's gears: 1.08 MHz internally).
+        Internal Newmark steps per output sample. Default: :func:`default_substeps`, 1000
+        steps per period of the fastest local natural frequency (189 at fs = 20 kHz for the
+        paper's gears: 3.78 MHz internally, about 19000 steps per mesh period).
     model : {"elastic", "torsional"}
         The reduced one-DOF elastic mode (eq. 13) or the two-DOF torsional model (eq. 7).
     discard : float, optional
@@ -186,8 +186,9 @@ def simulate(
     Examples
     --------
     >>> result = simulate(duration=0.1)
-    >>> round(result.q.mean() / result.static_deflection, 2)
-    1.0
+    >>> # q follows F / k(t), whose mean exceeds F / k_m: (0.66 / 6e7 + 0.34 / 3e7) * 4.98e7
+    >>> round(float(result.q.mean() / result.static_deflection), 2)
+    1.11
     """
     if not isinstance(pair, GearPair):
         raise TypeError(f"pair: expected a GearPair, got {type(pair).__name__}")
