@@ -1,14 +1,17 @@
 """Type stubs of the Rust extension; checked against the compiled module by mypy.stubtest."""
 
-from typing import Optional, Union
+from typing import Optional, Union, final
 
 import numpy as np
 import numpy.typing as npt
+
+__all__ = ["FourierMesh", "RectangularMesh", "SolverError", "integrate_ndof", "integrate_sdof"]
 
 _F64 = npt.NDArray[np.float64]
 
 class SolverError(ValueError): ...
 
+@final
 class RectangularMesh:
     def __new__(
         cls, k_max: float, k_min: float, contact_ratio: float, mesh_period: float, pinion: list[float], wheel: list[float]
@@ -16,6 +19,7 @@ class RectangularMesh:
     def stiffness_at(self, t: _F64) -> _F64: ...
     def segment_start(self, j: int) -> float: ...
 
+@final
 class FourierMesh:
     def __new__(cls, k_max: float, k_min: float, contact_ratio: float, mesh_period: float, harmonics: int) -> "FourierMesh": ...
     def stiffness_at(self, t: _F64) -> _F64: ...

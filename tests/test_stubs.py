@@ -1,0 +1,12 @@
+"""The hand-written stubs of the extension match the compiled module (mypy.stubtest)."""
+
+import subprocess
+import sys
+
+import pytest
+
+
+def test_extension_stubs_match_the_compiled_module():
+    pytest.importorskip("mypy")
+    run = subprocess.run([sys.executable, "-m", "mypy.stubtest", "gearcore._gearcore"], capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
