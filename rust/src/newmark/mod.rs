@@ -157,11 +157,17 @@ pub(crate) fn drive<S: Stepper, T: Timeline>(
         .ok_or_else(|| GearError::invalid("duration", "fewer than 2^64 internal steps"))?;
     let mut next_record = position.step;
     let mut recorded = 0;
+    // The next breakpoint in grid units, recomputed only when the segment changes.
+    let mut next_x = timeline.segment_start(position.segment + 1) * grid.rate;
+    let enter_next_segment = |position: &mut Position, stepper: &mut S, t: f64| -> Result<f64> {
+        position.segment += 1;
+        stepper.set_stiffness(timeline.segment_stiffness(position.segment), t)?;
+        Ok(timeline.segment_start(position.segment + 1) * grid.rate)
+    };
     loop {
         // Segments are half-open: a breakpoint on this grid point takes effect before recording.
-        while on_or_before(timeline.segment_start(position.segment + 1), grid, position.step) {
-            position.segment += 1;
-            stepper.set_stiffness(timeline.segment_stiffness(position.segment), grid.time(position.step))?;
+        while next_x <= position.step as f64 + MERGE {
+            next_x = enter_next_segment(position, stepper, grid.time(position.step))?;
         }
         if position.step == next_record && recorded < n_out {
             stepper.record(recorded, grid.time(position.step));
@@ -171,10 +177,9 @@ pub(crate) fn drive<S: Stepper, T: Timeline>(
         if position.step == end {
             return Ok(());
         }
-        let x = timeline.segment_start(position.segment + 1) * grid.rate;
-        // The first grid point not before the breakpoint (x > step + MERGE here).
-        let landing = if x.is_finite() { (x - MERGE).ceil() as u64 } else { u64::MAX };
-        let merged = landing as f64 - x <= MERGE;
+        // The first grid point not before the breakpoint (next_x > step + MERGE here).
+        let landing = if next_x.is_finite() { (next_x - MERGE).ceil() as u64 } else { u64::MAX };
+        let merged = landing as f64 - next_x <= MERGE;
         let free_until = if merged { landing } else { landing - 1 };
         let target = free_until.min(next_record).min(end);
         if target > position.step {
@@ -182,20 +187,18 @@ pub(crate) fn drive<S: Stepper, T: Timeline>(
             position.step = target;
             continue;
         }
-        // The breakpoint, and maybe more after it, lies strictly inside the next step.
+        // The breakpoint, and maybe more after it, lies strictly inside the next step: short
+        // steps to each, and from the last to the next grid point.
         let t_end = grid.time(position.step + 1);
         let mut t = grid.time(position.step);
-        loop {
+        // A breakpoint on (or merged onto) the next grid point is handled on arrival.
+        while next_x < (position.step + 1) as f64 - MERGE {
             let tb = timeline.segment_start(position.segment + 1);
-            if tb * grid.rate >= (position.step + 1) as f64 - MERGE {
-                break; // on (or merged onto) the next grid point or later: handled on arrival
-            }
             if tb > t {
                 stepper.step_between(t, tb)?;
                 t = tb;
             }
-            position.segment += 1;
-            stepper.set_stiffness(timeline.segment_stiffness(position.segment), t)?;
+            next_x = enter_next_segment(position, stepper, t)?;
         }
         stepper.step_between(t, t_end)?;
         position.step += 1;
