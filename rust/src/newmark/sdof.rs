@@ -74,6 +74,17 @@ pub struct SdofOutput<'o> {
     pub k: &'o mut [f64],
 }
 
+impl SdofOutput<'_> {
+    fn check(&self, n_out: usize) -> Result<()> {
+        for (name, slice) in [("u", &self.u), ("v", &self.v), ("a", &self.a), ("k", &self.k)] {
+            if !slice.is_empty() && slice.len() != n_out {
+                return Err(GearError::invalid(format!("output {name}"), format!("{n_out} samples or none")));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// One Newmark step of length `h` from (u, v) under load `f0` to the end load `f1`, with
 /// constant (m, c, k). Returns (u1, v1).
 pub fn step(scheme: Scheme, m: f64, c: f64, k: f64, h: f64, u: f64, v: f64, f0: f64, f1: f64) -> (f64, f64) {
@@ -201,11 +212,7 @@ pub fn integrate<T: Timeline>(
     out: SdofOutput,
 ) -> Result<()> {
     check_positive("m", system.mass)?;
-    for (name, slice) in [("u", &out.u), ("v", &out.v), ("a", &out.a), ("k", &out.k)] {
-        if !slice.is_empty() && slice.len() != n_out {
-            return Err(GearError::invalid(format!("output {name}"), format!("{n_out} samples or none")));
-        }
-    }
+    out.check(n_out)?;
     let t_end = grid.time(state.position.step + n_out as u64 * grid.substeps());
     system.force.validate(1, t_end)?;
     let mut stepper = SdofStepper {
@@ -241,11 +248,7 @@ pub fn integrate_smooth(
 ) -> Result<()> {
     check_positive("m", system.mass)?;
     state.position.check_on_output(grid)?;
-    for (name, slice) in [("u", &out.u), ("v", &out.v), ("a", &out.a), ("k", &out.k)] {
-        if !slice.is_empty() && slice.len() != n_out {
-            return Err(GearError::invalid(format!("output {name}"), format!("{n_out} samples or none")));
-        }
-    }
+    out.check(n_out)?;
     let start = state.position.step;
     let n_steps = n_out as u64 * grid.substeps();
     system.force.validate(1, grid.time(start + n_steps))?;
@@ -284,4 +287,58 @@ pub fn integrate_smooth(
     state.u = u;
     state.v = v;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh_stiffness::RectangularMesh;
+
+    const TE: f64 = 60.0 / (22.0 * 550.0);
+    const M: f64 = 0.10745;
+    const F: f64 = 967.0;
+
+    fn run(grid: Grid, n_out: usize) -> Vec<f64> {
+        let mesh = RectangularMesh::healthy(6e7, 3e7, 1.66, TE).unwrap();
+        let system = Sdof {
+            mass: M,
+            damping: Damping::new(0.0, 2.0 * 0.05 * (M / 4.98e7f64).sqrt()).unwrap(),
+            force: Force::Constant(&[F]),
+        };
+        let mut state = SdofState::new(&mesh, &grid, 0, F / 6e7, 0.0).unwrap();
+        let mut q = vec![0.0; n_out];
+        let out = SdofOutput { u: &mut q, ..Default::default() };
+        integrate(&system, Scheme::default(), &mesh, &grid, &mut state, n_out, out).unwrap();
+        q
+    }
+
+    /// MODEL.md section 4: on a grid of T_e / N the breakpoints n T_e fall within rounding of
+    /// grid points, which makes steps a few ulps long; the displacement form then glitches by
+    /// 1.5 static deflections. Here they merge with the grid point and nothing glitches.
+    #[test]
+    fn breakpoints_within_rounding_of_grid_points_cause_no_glitch() {
+        let n_per_period = 2000.0;
+        let fs = n_per_period / TE;
+        let n_out = 40_000; // 20 mesh periods
+        let coarse = run(Grid::new(fs, 1).unwrap(), n_out);
+        let fine = run(Grid::new(fs, 16).unwrap(), n_out);
+        let static_deflection = F / 4.98e7;
+        let error = coarse.iter().zip(&fine).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / static_deflection;
+        assert!(error < 1e-2, "error {error} of the static deflection");
+        let peak = coarse.iter().fold(0.0f64, |p, q| p.max(q.abs())) / static_deflection;
+        assert!(peak < 2.6, "peak {peak} static deflections");
+    }
+
+    #[test]
+    fn the_step_map_equals_the_step_it_was_built_from() {
+        let scheme = Scheme::default();
+        let (c, k, h) = (3.0, 5e7, 1e-6);
+        let map = StepMap::new(scheme, M, c, k, h);
+        let (u, v, f0, f1) = (1.5e-5, -0.02, 900.0, 1000.0);
+        let (u1, v1) = step(scheme, M, c, k, h, u, v, f0, f1);
+        let mu = map.uu * u + map.uv * v + map.uf0 * f0 + map.uf1 * f1;
+        let mv = map.vu * u + map.vv * v + map.vf0 * f0 + map.vf1 * f1;
+        assert!((mu - u1).abs() < 1e-14 * u1.abs() + 1e-20, "{mu} vs {u1}");
+        assert!((mv - v1).abs() < 1e-12 * v1.abs() + 1e-16, "{mv} vs {v1}");
+    }
 }
