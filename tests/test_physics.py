@@ -407,6 +407,40 @@ def test_simulate_with_constant_stiffness_and_fast_load_matches_solve_ivp():
     assert err < 1e-5
 
 
+@pytest.mark.parametrize("model", ["elastic", "torsional"])
+def test_sampled_load_with_defect_matches_solve_ivp_segment_by_segment(model):
+    # A load torque with a 1 kHz component on the cracked-tooth mesh: solve_ivp restarted at
+    # every breakpoint (constant k inside each run), with the load simulate applies (samples at
+    # fs, linear between).
+    omega = 2 * math.pi * 1000.0
+    torque = lambda t: TORQUE * (1 + 0.3 * np.sin(omega * t))  # noqa: E731
+    result = simulate(torque=torque, duration=0.012, discard=0.004, model=model,
+                      defects=[LocalizedDefect("pinion", tooth=1, severity=0.3)])
+    pinion = np.ones(Z1)
+    pinion[1] = 0.7
+    mult = tooth_mult(pinion, np.ones(Z2))
+    t_samples = np.arange(round((result.t[-1] + 2 / result.fs) * result.fs)) / result.fs
+    f_samples = torque(t_samples) / R1
+    mu = _mu()
+    y = np.array([f_samples[0] / segment_level(0, mult), 0.0])
+    q = np.empty_like(result.t)
+    j = 0
+    while segment_start(j) <= result.t[-1]:
+        a, b, k = segment_start(j), segment_start(j + 1), segment_level(j, mult)
+        sel = (result.t >= a) & (result.t < b)
+        sol = solve_ivp(
+            lambda s, y: [y[1], (np.interp(s, t_samples, f_samples) - mu * k * y[1] - k * y[0]) / M_E],
+            (a, b), y, t_eval=np.concatenate([result.t[sel], [b]]), method="DOP853", rtol=1e-10, atol=1e-16,
+            max_step=1 / result.fs,
+        )
+        q[sel] = sol.y[0][:-1]
+        y = sol.y[:, -1]
+        j += 1
+    err = np.max(np.abs(result.q - q)) / STATIC
+    print(f"sampled load, cracked tooth, {model}: max |q - solve_ivp| = {err:.2e} of F/k_m")
+    assert err < 1e-4
+
+
 def test_newmark_matrices_match_solve_ivp_on_a_damped_three_dof_system():
     m = np.diag([1.0, 2.0, 0.5])
     k = np.array([[3e4, -1e4, 0.0], [-1e4, 2.5e4, -1.5e4], [0.0, -1.5e4, 1.5e4]])
