@@ -121,3 +121,33 @@ def test_command_line_reports_bad_arguments_in_one_line(capsys):
     assert cli.main(["--severity", "1.5"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "severity" in err[0]
+
+
+def test_long_runs_release_the_gil():
+    import sys
+    import threading
+
+    from gearcore import _gearcore
+
+    mesh = gearcore.RectangularStiffness().timeline(gearcore.GearPair(), 550.0)
+    started, done = threading.Event(), threading.Event()
+
+    def long_run():
+        started.set()
+        _gearcore.integrate_sdof(mesh, 0.10745, 0.0, 4.6e-6, np.array([967.0]), None, 20_000.0, 200, 40_000, record=False)
+        done.set()
+
+    # The main thread can run during the call only if the kernel lets go of the GIL.
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1.0)  # longer than the call: a held GIL is never handed over during it
+    try:
+        worker = threading.Thread(target=long_run)
+        worker.start()
+        started.wait()
+        ticks = 0
+        while not done.is_set():
+            ticks += 1
+        worker.join()
+    finally:
+        sys.setswitchinterval(interval)
+    assert ticks > 1000

@@ -181,7 +181,8 @@ def simulate(
     -----
     The run starts from the static deflection q = F / k(0+) at rest. Steps land on every
     stiffness breakpoint and every output sample (MODEL.md section 4), so the error is of
-    second order in the step: with the defaults it is about 1e-4 of the static deflection.
+    second order in the step: with the defaults it is 3e-5 of the static deflection on the
+    paper's case (against a run 16 times finer).
 
     Examples
     --------
