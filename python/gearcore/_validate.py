@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import math
 import numbers
-from typing import Any, Iterable
+import os
+from typing import Any, Iterable, Optional
 
 import numpy as np
 
@@ -67,3 +68,28 @@ def float_array(name: str, value: Any, ndim: int | tuple[int, ...]) -> np.ndarra
     if not np.all(np.isfinite(array)):
         raise ValueError(f"{name}: expected finite values, got NaN or infinity")
     return array
+
+
+def _available_memory() -> Optional[int]:
+    try:
+        with open("/proc/meminfo") as meminfo:
+            for line in meminfo:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def memory(n_values: int, what: str) -> None:
+    """Raise MemoryError before allocating ``n_values`` float64 values that do not fit."""
+    needed = 8 * n_values
+    available = _available_memory()
+    if available is not None and needed > 0.8 * available:
+        raise MemoryError(
+            f"{what} needs {needed / 1e9:.2f} GB of output but {available / 1e9:.2f} GB are available: "
+            "shorten duration or lower fs"
+        )

@@ -7,7 +7,6 @@ from typing import Union
 import numpy as np
 
 from . import _gearcore, _validate
-from .simulation import check_memory
 
 ArrayLike = Union[float, np.ndarray]
 
@@ -63,7 +62,7 @@ def newmark(
         n_steps = force.size - 1
         if n_steps < 1:
             raise ValueError("f: expected at least two samples (n_steps + 1 with n_steps >= 1)")
-        check_memory(3 * force.size, "this integration")
+        _validate.memory(3 * force.size, "this integration")
         # One extra load sample lets the kernel take the step past the last one it records.
         force = np.append(force, force[-1])
         u, v, a, _, _ = _gearcore.integrate_sdof(
@@ -78,7 +77,7 @@ def newmark(
     force = _validate.float_array("f", f, 2)
     if force.shape[1] != n or force.shape[0] < 2:
         raise ValueError(f"f: expected shape (n_steps + 1, {n}) with n_steps >= 1, got {force.shape}")
-    check_memory(3 * force.size, "this integration")
+    _validate.memory(3 * force.size, "this integration")
     initial = []
     for name, x in (("u0", u0), ("v0", v0)):
         x = np.broadcast_to(_validate.float_array(name, x, (0, 1)), (n,)) if np.ndim(x) == 0 else _validate.float_array(name, x, 1)

@@ -17,7 +17,6 @@ Damping (MODEL.md section 3), with ratio zeta and the mean stiffness k_m:
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass, field
 from typing import Callable, Optional, Sequence, Union
 
@@ -94,31 +93,6 @@ def default_substeps(pair: GearPair, stiffness: Stiffness, fs: float) -> int:
     sqrt(k_max / m_e) / 2 pi, gets :data:`STEPS_PER_NATURAL_PERIOD` steps per period."""
     f_max = math.sqrt(stiffness.k_max / pair.equivalent_mass) / (2.0 * math.pi)
     return max(1, math.ceil(STEPS_PER_NATURAL_PERIOD * f_max / fs))
-
-
-def _available_memory() -> Optional[int]:
-    try:
-        with open("/proc/meminfo") as meminfo:
-            for line in meminfo:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    try:
-        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
-    except (ValueError, OSError, AttributeError):
-        return None
-
-
-def check_memory(n_values: int, what: str) -> None:
-    """Raise MemoryError before allocating ``n_values`` float64 values that do not fit."""
-    needed = 8 * n_values
-    available = _available_memory()
-    if available is not None and needed > 0.8 * available:
-        raise MemoryError(
-            f"{what} needs {needed / 1e9:.2f} GB of output but {available / 1e9:.2f} GB are available: "
-            "shorten duration or lower fs"
-        )
 
 
 def simulate(
@@ -227,7 +201,7 @@ def simulate(
     if n_out < 1:
         raise ValueError(f"duration: expected at least one sample (duration * fs >= 1), got {duration} s at {fs} Hz")
     n_arrays = 6 if model == "elastic" else 10
-    check_memory(n_arrays * n_out, "this simulation")
+    _validate.memory(n_arrays * n_out, "this simulation")
 
     r1, r2 = pair.base_radius1, pair.base_radius2
     torques, interval, mean_torque = _load(torque, fs, n_discard + n_out)
