@@ -1,11 +1,10 @@
 //! Bindings of the mesh stiffness timelines and the Newmark integrators.
 
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
-use super::{detached, to_py_err};
+use super::{detached, to_py_err, zeros};
 use crate::error::{try_zeros, GearError};
 use crate::force::Force;
 use crate::mesh_stiffness::{self as ms, Timeline};
@@ -102,11 +101,6 @@ fn force_from(values: &[f64], interval: Option<f64>, dim: usize) -> Result<Force
     }
 }
 
-/// Output buffers, allocated before the run so that a refused allocation is a MemoryError.
-fn buffers(n: usize, wanted: bool) -> Result<Vec<f64>, GearError> {
-    try_zeros(if wanted { n } else { 0 })
-}
-
 type SdofResult<'py> =
     (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, (u64, f64, f64));
 
@@ -141,7 +135,11 @@ pub fn integrate_sdof<'py>(
     let stiffness = StiffnessArg::extract(stiffness)?;
     // Copied: Python may write to its array while the GIL is released.
     let force_values = force.as_slice()?.to_vec();
-    let (u_out, v_out, a_out, k_out, end) = detached(py, move || {
+    let len = if record { n_out } else { 0 };
+    let arrays = [zeros(py, len)?, zeros(py, len)?, zeros(py, len)?, zeros(py, len)?];
+    // SAFETY: the arrays were just created here and no other code holds a reference to them.
+    let [uo, vo, ao, ko] = unsafe { arrays.each_ref().map(|a| a.as_slice_mut().expect("new arrays are contiguous")) };
+    let end = detached(py, move || {
         let scheme = Scheme::new(gamma, beta)?;
         let grid = Grid::new(fs, substeps)?;
         let system = Sdof {
@@ -149,9 +147,7 @@ pub fn integrate_sdof<'py>(
             damping: Damping::new(damping_constant, damping_proportional)?,
             force: force_from(&force_values, force_interval, 1)?,
         };
-        let (mut uo, mut vo, mut ao, mut ko) =
-            (buffers(n_out, record)?, buffers(n_out, record)?, buffers(n_out, record)?, buffers(n_out, record)?);
-        let out = SdofOutput { u: &mut uo, v: &mut vo, a: &mut ao, k: &mut ko };
+        let out = SdofOutput { u: uo, v: vo, a: ao, k: ko };
         let state = match &stiffness {
             StiffnessArg::Rectangular(mesh) => run_sdof(&system, scheme, mesh, &grid, step, u, v, n_out, out)?,
             StiffnessArg::Constant(k) => run_sdof(&system, scheme, &ms::ConstantStiffness(*k), &grid, step, u, v, n_out, out)?,
@@ -162,9 +158,10 @@ pub fn integrate_sdof<'py>(
                 state
             }
         };
-        Ok((uo, vo, ao, ko, (state.position.step, state.u, state.v)))
+        Ok((state.position.step, state.u, state.v))
     })?;
-    Ok((u_out.into_pyarray(py), v_out.into_pyarray(py), a_out.into_pyarray(py), k_out.into_pyarray(py), end))
+    let [uo, vo, ao, ko] = arrays;
+    Ok((uo, vo, ao, ko, end))
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -242,7 +239,14 @@ pub fn integrate_ndof<'py>(
         None => None,
     };
     let force_values = force.as_slice()?.to_vec();
-    let (uo, vo, ao, ko, end) = detached(py, move || {
+    let rows = if record { n_out } else { 0 };
+    let states = [zeros(py, [rows, n])?, zeros(py, [rows, n])?, zeros(py, [rows, n])?];
+    let stiffness_out = zeros(py, rows)?;
+    // SAFETY: the arrays were just created here and no other code holds a reference to them.
+    let ([uo, vo, ao], ko) = unsafe {
+        (states.each_ref().map(|a| a.as_slice_mut().expect("new arrays are contiguous")), stiffness_out.as_slice_mut()?)
+    };
+    let end = detached(py, move || {
         let scheme = Scheme::new(gamma, beta)?;
         let grid = Grid::new(fs, substeps)?;
         let mesh = match &direction {
@@ -260,10 +264,7 @@ pub fn integrate_ndof<'py>(
             mesh,
             force: force_from(&force_values, force_interval, n)?,
         };
-        let samples = n_out.checked_mul(n).ok_or(GearError::OutOfMemory { bytes: u128::MAX })?;
-        let (mut uo, mut vo, mut ao, mut ko) =
-            (buffers(samples, record)?, buffers(samples, record)?, buffers(samples, record)?, buffers(n_out, record)?);
-        let out = NdofOutput { u: &mut uo, v: &mut vo, a: &mut ao, k: &mut ko };
+        let out = NdofOutput { u: uo, v: vo, a: ao, k: ko };
         let u0 = u.unwrap_or_else(|| vec![0.0; n]);
         let v0 = v.unwrap_or_else(|| vec![0.0; n]);
         let state = match &stiffness {
@@ -275,11 +276,10 @@ pub fn integrate_ndof<'py>(
                 return Err(GearError::invalid("stiffness", "a RectangularMesh or a constant for N-DOF models"))
             }
         };
-        let rows = if record { n_out } else { 0 };
-        let shape = |x: Vec<f64>| Array2::from_shape_vec((rows, n), x).expect("buffer sized rows x n");
-        Ok((shape(uo), shape(vo), shape(ao), ko, (state.position.step, state.u, state.v, state.a)))
+        Ok((state.position.step, state.u, state.v, state.a))
     })?;
-    Ok((uo.into_pyarray(py), vo.into_pyarray(py), ao.into_pyarray(py), ko.into_pyarray(py), end))
+    let [uo, vo, ao] = states;
+    Ok((uo, vo, ao, stiffness_out, end))
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -8,6 +8,8 @@ mod dynamics;
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+use numpy::ndarray::IntoDimension;
+use numpy::{Element, PyArray, PyArrayDescrMethods, ToNpyDims, PY_ARRAY_API};
 use pyo3::exceptions::{PyMemoryError, PyValueError};
 use pyo3::prelude::*;
 
@@ -34,6 +36,22 @@ pub(crate) fn detached<T: Send>(py: Python<'_>, work: impl FnOnce() -> Result<T,
     py.detach(|| catch_unwind(AssertUnwindSafe(work)))
         .unwrap_or_else(|_| Err(GearError::Solver("internal error in a gearcore kernel (please report it)".into())))
         .map_err(to_py_err)
+}
+
+/// A zero-filled float64 array allocated by numpy, or numpy's MemoryError. Kernels write their
+/// output straight into it: numpy asks the kernel for huge pages on large arrays, which makes
+/// writing fresh output memory about twice as fast as into 4 KiB pages.
+pub(crate) fn zeros<'py, I: IntoDimension>(py: Python<'py>, dims: I) -> PyResult<Bound<'py, PyArray<f64, I::Dim>>>
+where
+    I::Dim: ToNpyDims,
+{
+    let mut dims = dims.into_dimension();
+    // SAFETY: the arguments are those of `PyArray::zeros`, whose only failure, a null
+    // pointer, becomes the Python error that numpy set.
+    unsafe {
+        let ptr = PY_ARRAY_API.PyArray_Zeros(py, dims.ndim_cint(), dims.as_dims_ptr(), f64::get_dtype(py).into_dtype_ptr(), 0);
+        Ok(Bound::from_owned_ptr_or_err(py, ptr)?.cast_into_unchecked())
+    }
 }
 
 #[pymodule]

@@ -127,13 +127,43 @@ fn on_or_before(t: f64, grid: &Grid, step: u64) -> bool {
     t * grid.rate <= step as f64 + MERGE
 }
 
+/// The output samples still to record: the internal step and index of the next one.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Recorder {
+    pub next: u64,
+    pub index: usize,
+    pub n_out: usize,
+    pub substeps: u64,
+}
+
+impl Recorder {
+    /// The internal step of the next sample to record after `step` and before `to`, if any.
+    pub fn next_before(&self, to: u64) -> Option<u64> {
+        (self.index < self.n_out && self.next < to).then_some(self.next)
+    }
+
+    /// Samples to record strictly before `to`.
+    pub fn count_before(&self, to: u64) -> usize {
+        match self.next_before(to) {
+            None => 0,
+            Some(next) => (((to - 1 - next) / self.substeps) as usize + 1).min(self.n_out - self.index),
+        }
+    }
+
+    pub fn advance(&mut self, samples: usize) {
+        self.index += samples;
+        self.next += samples as u64 * self.substeps;
+    }
+}
+
 /// What [`drive`] needs from a system: its fast regular steps, a step of any length, a change
 /// of stiffness, and the recording of an output sample.
 pub(crate) trait Stepper {
     /// Put stiffness `k` (N/m) in force at time `t` and make the acceleration consistent.
     fn set_stiffness(&mut self, k: f64, t: f64) -> Result<()>;
-    /// `count` regular steps starting at internal step `from`.
-    fn regular_steps(&mut self, grid: &Grid, from: u64, count: u64);
+    /// Regular steps from internal step `from` to `to`, recording (and advancing `recorder`
+    /// past) the samples that fall strictly between the two.
+    fn regular_steps(&mut self, grid: &Grid, from: u64, to: u64, recorder: &mut Recorder);
     /// One step from `t0` to `t1` with the stiffness in force.
     fn step_between(&mut self, t0: f64, t1: f64) -> Result<()>;
     /// Record the state at time `t` as output sample `index`.
@@ -155,8 +185,7 @@ pub(crate) fn drive<S: Stepper, T: Timeline>(
         .checked_mul(grid.substeps)
         .and_then(|n| n.checked_add(position.step))
         .ok_or_else(|| GearError::invalid("duration", "fewer than 2^64 internal steps"))?;
-    let mut next_record = position.step;
-    let mut recorded = 0;
+    let mut recorder = Recorder { next: position.step, index: 0, n_out, substeps: grid.substeps };
     // The next breakpoint in grid units, recomputed only when the segment changes.
     let mut next_x = timeline.segment_start(position.segment + 1) * grid.rate;
     let enter_next_segment = |position: &mut Position, stepper: &mut S, t: f64| -> Result<f64> {
@@ -169,10 +198,9 @@ pub(crate) fn drive<S: Stepper, T: Timeline>(
         while next_x <= position.step as f64 + MERGE {
             next_x = enter_next_segment(position, stepper, grid.time(position.step))?;
         }
-        if position.step == next_record && recorded < n_out {
-            stepper.record(recorded, grid.time(position.step));
-            recorded += 1;
-            next_record += grid.substeps;
+        if recorder.next_before(position.step + 1) == Some(position.step) {
+            stepper.record(recorder.index, grid.time(position.step));
+            recorder.advance(1);
         }
         if position.step == end {
             return Ok(());
@@ -181,9 +209,9 @@ pub(crate) fn drive<S: Stepper, T: Timeline>(
         let landing = if next_x.is_finite() { (next_x - MERGE).ceil() as u64 } else { u64::MAX };
         let merged = landing as f64 - next_x <= MERGE;
         let free_until = if merged { landing } else { landing - 1 };
-        let target = free_until.min(next_record).min(end);
+        let target = free_until.min(end);
         if target > position.step {
-            stepper.regular_steps(grid, position.step, target - position.step);
+            stepper.regular_steps(grid, position.step, target, &mut recorder);
             position.step = target;
             continue;
         }

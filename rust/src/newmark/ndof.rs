@@ -15,7 +15,7 @@ use faer::linalg::triangular_solve::{solve_lower_triangular_in_place, solve_uppe
 use faer::{Mat, MatMut, Par, Side};
 
 use super::sdof::Damping;
-use super::{drive, Grid, Position, Scheme, Stepper};
+use super::{drive, Grid, Position, Recorder, Scheme, Stepper};
 use crate::error::{check_finite, GearError, Result};
 use crate::force::Force;
 use crate::mesh_stiffness::Timeline;
@@ -238,9 +238,13 @@ impl Stepper for NdofStepper<'_, '_> {
         Ok(())
     }
 
-    fn regular_steps(&mut self, grid: &Grid, from: u64, count: u64) {
-        for s in from + 1..=from + count {
+    fn regular_steps(&mut self, grid: &Grid, from: u64, to: u64, recorder: &mut Recorder) {
+        for s in from + 1..=to {
             self.step(self.h, grid.time(s), None);
+            if s < to && recorder.next_before(to) == Some(s) {
+                self.record(recorder.index, grid.time(s));
+                recorder.advance(1);
+            }
         }
     }
 

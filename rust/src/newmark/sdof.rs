@@ -9,7 +9,7 @@
 
 use std::collections::HashMap;
 
-use super::{drive, Grid, Position, Scheme, Stepper};
+use super::{drive, Grid, Position, Recorder, Scheme, Stepper};
 use crate::error::{check_non_negative, check_positive, GearError, Result};
 use crate::force::Force;
 use crate::mesh_stiffness::Timeline;
@@ -120,79 +120,230 @@ impl StepMap {
     }
 }
 
+/// Multiply-add, plain or fused: the hot loops are written once and compiled twice, with the
+/// `fma` target feature where the CPU has it (`f64::mul_add` without it is a library call).
+trait MulAdd {
+    fn mul_add(a: f64, b: f64, c: f64) -> f64;
+}
+
+struct Plain;
+impl MulAdd for Plain {
+    #[inline(always)]
+    fn mul_add(a: f64, b: f64, c: f64) -> f64 {
+        a * b + c
+    }
+}
+
+struct Fused;
+impl MulAdd for Fused {
+    #[inline(always)]
+    fn mul_add(a: f64, b: f64, c: f64) -> f64 {
+        a.mul_add(b, c)
+    }
+}
+
+/// What the hot loop needs of one stiffness level under a constant load F: the map with its
+/// load terms summed, and the acceleration `a = au u + av v + af` of the equation of motion.
+#[derive(Debug, Clone, Copy)]
+struct Level {
+    k: f64,
+    map: StepMap,
+    bu: f64,
+    bv: f64,
+    au: f64,
+    av: f64,
+    af: f64,
+}
+
+impl Level {
+    fn new(scheme: Scheme, system: &Sdof, k: f64, h: f64, constant_force: f64) -> Self {
+        let m = system.mass;
+        let c = system.damping.at(k);
+        let map = StepMap::new(scheme, m, c, k, h);
+        let f = constant_force;
+        Level { k, map, bu: (map.uf0 + map.uf1) * f, bv: (map.vf0 + map.vf1) * f, au: -k / m, av: -c / m, af: f / m }
+    }
+
+    #[inline(always)]
+    fn step<A: MulAdd>(&self, u: f64, v: f64) -> (f64, f64) {
+        let m = &self.map;
+        (A::mul_add(m.uu, u, A::mul_add(m.uv, v, self.bu)), A::mul_add(m.vu, u, A::mul_add(m.vv, v, self.bv)))
+    }
+
+    /// Record sample `i`; `af` is F / m at its time (`self.af` under a constant load).
+    #[inline(always)]
+    fn write<A: MulAdd>(&self, out: &mut SdofOutput, i: usize, u: f64, v: f64, af: f64) {
+        if let Some(x) = out.u.get_mut(i) {
+            *x = u;
+        }
+        if let Some(x) = out.v.get_mut(i) {
+            *x = v;
+        }
+        if let Some(x) = out.a.get_mut(i) {
+            *x = A::mul_add(self.au, u, A::mul_add(self.av, v, af));
+        }
+        if let Some(x) = out.k.get_mut(i) {
+            *x = self.k;
+        }
+    }
+}
+
+/// `records` blocks of `stride` regular steps under a constant load, each block's end
+/// state written as sample `first + block`; then `tail` more steps. Returns the end (u, v).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn constant_load_steps<A: MulAdd>(
+    level: &Level,
+    (mut u, mut v): (f64, f64),
+    head: u64,
+    stride: u64,
+    records: usize,
+    first: usize,
+    tail: u64,
+    out: &mut SdofOutput,
+) -> (f64, f64) {
+    for _ in 0..head {
+        (u, v) = level.step::<A>(u, v);
+    }
+    if records > 0 {
+        level.write::<A>(out, first, u, v, level.af);
+    }
+    for i in 1..records {
+        for _ in 0..stride {
+            (u, v) = level.step::<A>(u, v);
+        }
+        level.write::<A>(out, first + i, u, v, level.af);
+    }
+    for _ in 0..tail {
+        (u, v) = level.step::<A>(u, v);
+    }
+    (u, v)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn constant_load_steps_fma(
+    level: &Level,
+    state: (f64, f64),
+    head: u64,
+    stride: u64,
+    records: usize,
+    first: usize,
+    tail: u64,
+    out: &mut SdofOutput,
+) -> (f64, f64) {
+    constant_load_steps::<Fused>(level, state, head, stride, records, first, tail, out)
+}
+
+fn cpu_has_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 struct SdofStepper<'s, 'o> {
     system: &'s Sdof<'s>,
     scheme: Scheme,
     h: f64,
+    fused: bool,
     u: f64,
     v: f64,
-    k: f64,
-    c: f64,
-    map: StepMap,
-    maps: HashMap<u64, StepMap>,
+    level: Level,
+    levels: HashMap<u64, Level>,
     out: SdofOutput<'o>,
 }
 
 impl SdofStepper<'_, '_> {
-    #[inline(always)]
-    fn apply(&mut self, f0: f64, f1: f64) {
-        let m = &self.map;
-        let (u, v) = (self.u, self.v);
-        self.u = m.uu * u + m.uv * v + (m.uf0 * f0 + m.uf1 * f1);
-        self.v = m.vu * u + m.vv * v + (m.vf0 * f0 + m.vf1 * f1);
+    /// The load of a constant-load system (a sampled one never takes the constant path).
+    fn constant_force(&self) -> f64 {
+        match self.system.force {
+            Force::Constant(f) => f[0],
+            Force::Sampled { .. } => 0.0,
+        }
+    }
+
+    fn c(&self) -> f64 {
+        self.system.damping.at(self.level.k)
     }
 }
 
 impl Stepper for SdofStepper<'_, '_> {
     fn set_stiffness(&mut self, k: f64, _t: f64) -> Result<()> {
         check_non_negative("stiffness", k)?;
-        let (scheme, m, h) = (self.scheme, self.system.mass, self.h);
-        let c = self.system.damping.at(k);
-        self.map = *self.maps.entry(k.to_bits()).or_insert_with(|| StepMap::new(scheme, m, c, k, h));
-        self.k = k;
-        self.c = c;
+        let (scheme, h, f) = (self.scheme, self.h, self.constant_force());
+        let system = self.system;
+        self.level = *self.levels.entry(k.to_bits()).or_insert_with(|| Level::new(scheme, system, k, h, f));
         Ok(())
     }
 
-    fn regular_steps(&mut self, grid: &Grid, from: u64, count: u64) {
-        match self.system.force {
-            Force::Constant(f) => {
-                let f = f[0];
-                for _ in 0..count {
-                    self.apply(f, f);
+    fn regular_steps(&mut self, grid: &Grid, from: u64, to: u64, recorder: &mut Recorder) {
+        let force = self.system.force;
+        if force.is_constant() {
+            let records = recorder.count_before(to);
+            let (head, tail) = match recorder.next_before(to) {
+                None => (to - from, 0),
+                Some(next) => {
+                    let last = next + (records as u64 - 1) * recorder.substeps;
+                    (next - from, to - last)
                 }
-            }
-            force => {
-                let mut f0 = force.scalar(grid.time(from));
-                for s in from + 1..=from + count {
-                    let f1 = force.scalar(grid.time(s));
-                    self.apply(f0, f1);
-                    f0 = f1;
+            };
+            let state = (self.u, self.v);
+            let (level, stride, first) = (&self.level, recorder.substeps, recorder.index);
+            (self.u, self.v) = if self.fused {
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: `fused` is set only where the CPU reports FMA.
+                unsafe {
+                    constant_load_steps_fma(level, state, head, stride, records, first, tail, &mut self.out)
                 }
+                #[cfg(not(target_arch = "x86_64"))]
+                unreachable!()
+            } else {
+                constant_load_steps::<Plain>(level, state, head, stride, records, first, tail, &mut self.out)
+            };
+            recorder.advance(records);
+            return;
+        }
+        let map = self.level.map;
+        let mut f0 = force.scalar(grid.time(from));
+        for s in from + 1..=to {
+            let f1 = force.scalar(grid.time(s));
+            let (u, v) = (self.u, self.v);
+            self.u = map.uu * u + map.uv * v + (map.uf0 * f0 + map.uf1 * f1);
+            self.v = map.vu * u + map.vv * v + (map.vf0 * f0 + map.vf1 * f1);
+            f0 = f1;
+            if s < to && recorder.next_before(to) == Some(s) {
+                self.record(recorder.index, grid.time(s));
+                recorder.advance(1);
             }
         }
     }
 
     fn step_between(&mut self, t0: f64, t1: f64) -> Result<()> {
         let force = &self.system.force;
-        (self.u, self.v) =
-            step(self.scheme, self.system.mass, self.c, self.k, t1 - t0, self.u, self.v, force.scalar(t0), force.scalar(t1));
+        let (c, k) = (self.c(), self.level.k);
+        (self.u, self.v) = step(self.scheme, self.system.mass, c, k, t1 - t0, self.u, self.v, force.scalar(t0), force.scalar(t1));
         Ok(())
     }
 
     fn record(&mut self, index: usize, t: f64) {
-        let out = &mut self.out;
-        if !out.u.is_empty() {
-            out.u[index] = self.u;
-        }
-        if !out.v.is_empty() {
-            out.v[index] = self.v;
-        }
-        if !out.a.is_empty() {
-            out.a[index] = (self.system.force.scalar(t) - self.c * self.v - self.k * self.u) / self.system.mass;
-        }
-        if !out.k.is_empty() {
-            out.k[index] = self.k;
+        // The same arithmetic as the samples recorded in the fast loop, so that where a run is
+        // cut into chunks does not change a bit (`mul_add` outside an `fma` function is the
+        // correctly rounded library call, equal to the instruction).
+        let af = match self.system.force {
+            Force::Constant(_) => self.level.af,
+            force => force.scalar(t) / self.system.mass,
+        };
+        let (u, v) = (self.u, self.v);
+        if self.fused {
+            self.level.write::<Fused>(&mut self.out, index, u, v, af);
+        } else {
+            self.level.write::<Plain>(&mut self.out, index, u, v, af);
         }
     }
 }
@@ -215,16 +366,16 @@ pub fn integrate<T: Timeline>(
     out.check(n_out)?;
     let t_end = grid.time(state.position.step + n_out as u64 * grid.substeps());
     system.force.validate(1, t_end)?;
+    let h = grid.step_length();
     let mut stepper = SdofStepper {
         system,
         scheme,
-        h: grid.step_length(),
+        h,
+        fused: cpu_has_fma(),
         u: state.u,
         v: state.v,
-        k: 0.0,
-        c: 0.0,
-        map: StepMap::new(scheme, system.mass, 0.0, 0.0, grid.step_length()),
-        maps: HashMap::new(),
+        level: Level::new(scheme, system, 0.0, h, 0.0),
+        levels: HashMap::new(),
         out,
     };
     let t0 = grid.time(state.position.step);
