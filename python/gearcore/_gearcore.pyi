@@ -57,7 +57,6 @@ def integrate_ndof(
     step: int = 0,
     u: Optional[list[float]] = None,
     v: Optional[list[float]] = None,
-    a: Optional[list[float]] = None,
     record: bool = True,
     gamma: float = 0.5,
     beta: float = 0.25,

@@ -222,8 +222,8 @@ def simulate(
                 np.outer(torques, [1.0, r2 / r1]), interval)  # (T1, T2 = T1 r2 / r1)
         # Start on the elastic mode shape M^-1 d, so that the rigid-body mode is at rest.
         theta0 = q0 * m_e * np.array([r1 / j1, r2 / j2])
-        *_, (step, u, v, a) = _gearcore.integrate_ndof(*args, n_out=n_discard, u=theta0.tolist(), record=False, **integrate)
-        angles, rates, accels, k, _ = _gearcore.integrate_ndof(*args, n_out=n_out, step=step, u=u, v=v, a=a, **integrate)
+        *_, (step, u, v, _) = _gearcore.integrate_ndof(*args, n_out=n_discard, u=theta0.tolist(), record=False, **integrate)
+        angles, rates, accels, k, _ = _gearcore.integrate_ndof(*args, n_out=n_out, step=step, u=u, v=v, **integrate)
         q, velocity, acceleration = angles @ direction, rates @ direction, accels @ direction
         theta = dict(theta1=angles[:, 0], theta2=angles[:, 1], omega1=rates[:, 0], omega2=rates[:, 1])
 

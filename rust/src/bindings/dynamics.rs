@@ -191,15 +191,14 @@ type NdofResult<'py> = (
 
 /// integrate_ndof(stiffness, m, c, k, mesh_direction, mesh_damping_constant,
 ///                mesh_damping_proportional, force, force_interval, fs, substeps, n_out,
-///                step=0, u=None, v=None, a=None, record=True, gamma=0.5, beta=0.25)
+///                step=0, u=None, v=None, record=True, gamma=0.5, beta=0.25)
 ///
 /// Newmark integration of `M u'' + (C0 + c(k) d d^T) u' + (K0 + k(t) d d^T) u = f(t)`.
 /// `m`, `c`, `k` are (n, n); `mesh_direction` is d, (n,) or None for no mesh term; `force` is
-/// (1, n) constant or (samples, n) every `force_interval` s. `a` defaults to the acceleration
-/// of equilibrium. Returns (u, v, a) as (n_out, n) arrays, k at the samples, and the end
-/// state (step, u, v, a).
+/// (1, n) constant or (samples, n) every `force_interval` s. Returns (u, v, a) as (n_out, n)
+/// arrays, k at the samples, and the end state (step, u, v, a); a is that of equilibrium.
 #[pyfunction]
-#[pyo3(signature = (stiffness, m, c, k, mesh_direction, mesh_damping_constant, mesh_damping_proportional, force, force_interval, fs, substeps, n_out, step=0, u=None, v=None, a=None, record=true, gamma=0.5, beta=0.25))]
+#[pyo3(signature = (stiffness, m, c, k, mesh_direction, mesh_damping_constant, mesh_damping_proportional, force, force_interval, fs, substeps, n_out, step=0, u=None, v=None, record=true, gamma=0.5, beta=0.25))]
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_ndof<'py>(
     py: Python<'py>,
@@ -218,7 +217,6 @@ pub fn integrate_ndof<'py>(
     step: u64,
     u: Option<Vec<f64>>,
     v: Option<Vec<f64>>,
-    a: Option<Vec<f64>>,
     record: bool,
     gamma: f64,
     beta: f64,
@@ -268,9 +266,9 @@ pub fn integrate_ndof<'py>(
         let u0 = u.unwrap_or_else(|| vec![0.0; n]);
         let v0 = v.unwrap_or_else(|| vec![0.0; n]);
         let state = match &stiffness {
-            StiffnessArg::Rectangular(mesh) => run_ndof(&system, scheme, mesh, &grid, step, u0, v0, a, n_out, out)?,
+            StiffnessArg::Rectangular(mesh) => run_ndof(&system, scheme, mesh, &grid, step, u0, v0, n_out, out)?,
             StiffnessArg::Constant(k) => {
-                run_ndof(&system, scheme, &ms::ConstantStiffness(*k), &grid, step, u0, v0, a, n_out, out)?
+                run_ndof(&system, scheme, &ms::ConstantStiffness(*k), &grid, step, u0, v0, n_out, out)?
             }
             StiffnessArg::Fourier(_) => {
                 return Err(GearError::invalid("stiffness", "a RectangularMesh or a constant for N-DOF models"))
@@ -291,18 +289,10 @@ fn run_ndof<T: Timeline>(
     step: u64,
     u: Vec<f64>,
     v: Vec<f64>,
-    a: Option<Vec<f64>>,
     n_out: usize,
     out: NdofOutput,
 ) -> Result<NdofState, GearError> {
     let mut state = NdofState::new(system, timeline, grid, step, u, v)?;
-    if let Some(a) = a {
-        if a.len() != system.n {
-            return Err(GearError::invalid("a", format!("{} values, got {}", system.n, a.len())));
-        }
-        crate::error::check_finite("a", &a)?;
-        state.a = a;
-    }
     ndof::integrate(system, scheme, timeline, grid, &mut state, n_out, out)?;
     Ok(state)
 }

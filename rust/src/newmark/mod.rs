@@ -127,6 +127,39 @@ fn on_or_before(t: f64, grid: &Grid, step: u64) -> bool {
     t * grid.rate <= step as f64 + MERGE
 }
 
+/// Multiply-add, plain or fused: the hot loops are written once and compiled twice, with the
+/// `fma` target feature where the CPU has it (`f64::mul_add` without it is a library call).
+pub(crate) trait MulAdd {
+    fn mul_add(a: f64, b: f64, c: f64) -> f64;
+}
+
+pub(crate) struct Plain;
+impl MulAdd for Plain {
+    #[inline(always)]
+    fn mul_add(a: f64, b: f64, c: f64) -> f64 {
+        a * b + c
+    }
+}
+
+pub(crate) struct Fused;
+impl MulAdd for Fused {
+    #[inline(always)]
+    fn mul_add(a: f64, b: f64, c: f64) -> f64 {
+        a.mul_add(b, c)
+    }
+}
+
+pub(crate) fn cpu_has_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// The output samples still to record: the internal step and index of the next one.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Recorder {

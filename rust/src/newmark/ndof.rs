@@ -3,11 +3,14 @@
 //! where `d` is the mesh direction (for the paper's torsional model `d = (r1, r2)`, so that
 //! `d^T u = r1 theta1 + r2 theta2` is the transmission error).
 //!
-//! Each step solves `(M + gamma h C + beta h^2 K) a1 = f1 - C v~ - K u~` (see the module
-//! above). That matrix is symmetric positive definite; its Cholesky factor is computed once per
-//! stiffness level for the regular step (faer) and reused by triangular solves, which allocate
-//! nothing. The short steps that end on breakpoints factor their own. The acceleration is part
-//! of the state, so a run cut into chunks repeats one run bit for bit.
+//! A step solves `(M + gamma h C + beta h^2 K) a1 = f1 - C v~ - K u~` (see the module above);
+//! that matrix is symmetric positive definite and faer factors it (Cholesky) once per stiffness
+//! level. As for one DOF, the acceleration at the start of a step is the one of equilibrium,
+//! `a = M^-1 (f - C v - K u)`, so a regular step is an affine map of x = (u, v):
+//! `x1 = P x + Q0 f0 + Q1 f1`. P, Q0, Q1 are built once per level by stepping unit vectors with
+//! the factor; a regular step is then one (2N x 2N) matrix-vector product that allocates
+//! nothing and is unrolled for small N (the 2-DOF torsional model). The short steps that end on
+//! breakpoints factor their own matrix and step directly.
 
 use std::collections::HashMap;
 
@@ -15,7 +18,7 @@ use faer::linalg::triangular_solve::{solve_lower_triangular_in_place, solve_uppe
 use faer::{Mat, MatMut, Par, Side};
 
 use super::sdof::Damping;
-use super::{drive, Grid, Position, Recorder, Scheme, Stepper};
+use super::{cpu_has_fma, drive, Fused, Grid, MulAdd, Plain, Position, Recorder, Scheme, Stepper};
 use crate::error::{check_finite, GearError, Result};
 use crate::force::Force;
 use crate::mesh_stiffness::Timeline;
@@ -175,72 +178,338 @@ pub struct NdofOutput<'o> {
     pub k: &'o mut [f64],
 }
 
+/// One acceleration-form step of length `h` from x = (u, v) with acceleration a to the end
+/// load `f1`, with the factor of that step's effective matrix; writes the increment x1 - x,
+/// formed from the scheme's terms rather than as a difference, so it keeps its precision.
+#[allow(clippy::too_many_arguments)]
+fn step_increment(system: &Ndof, scheme: Scheme, factor: &Mat<f64>, k: f64, c: f64, h: f64, x: &[f64], a: &[f64], f1: &[f64], dx: &mut [f64]) {
+    let n = system.n;
+    let Scheme { gamma, beta } = scheme;
+    let (u, v) = x.split_at(n);
+    let (du, dv) = dx.split_at_mut(n);
+    for i in 0..n {
+        du[i] = h * v[i] + h * h * (0.5 - beta) * a[i];
+        dv[i] = h * (1.0 - gamma) * a[i];
+    }
+    let u_pred: Vec<f64> = u.iter().zip(&*du).map(|(u, d)| u + d).collect();
+    let v_pred: Vec<f64> = v.iter().zip(&*dv).map(|(v, d)| v + d).collect();
+    let mut a1 = f1.to_vec();
+    system.residual(k, c, &u_pred, &v_pred, &mut a1);
+    solve(factor, &mut a1);
+    for i in 0..n {
+        du[i] += beta * h * h * a1[i];
+        dv[i] += gamma * h * a1[i];
+    }
+}
+
+/// The acceleration of equilibrium `M^-1 (f - C v - K u)` at mesh stiffness k.
+fn equilibrium_acceleration(system: &Ndof, mass: &Mat<f64>, k: f64, c: f64, x: &[f64], f: &[f64]) -> Vec<f64> {
+    let (u, v) = x.split_at(system.n);
+    let mut a = f.to_vec();
+    system.residual(k, c, u, v, &mut a);
+    solve(mass, &mut a);
+    a
+}
+
+/// One stiffness level: its regular step as `x1 = x + map x + load0 f0 + load1 f1` and the
+/// acceleration as `a = accel x + M^-1 f`. Matrices are column-major. The map holds the step's
+/// increment, `P - I`: stored as P, its rounding would push the free rigid-body mode of a
+/// torsional model systematically, by 1e-16 of the whole state at every step.
 struct Level {
     k: f64,
     c: f64,
-    factor: Mat<f64>,
+    map: Vec<f64>,
+    load0: Vec<f64>,
+    load1: Vec<f64>,
+    accel: Vec<f64>,
+    /// `load0 f + load1 f` under a constant load.
+    constant_load: Vec<f64>,
+}
+
+impl Level {
+    fn new(system: &Ndof, scheme: Scheme, mass: &Mat<f64>, k: f64, h: f64, constant: Option<&[f64]>) -> Result<Self> {
+        let (n, d) = (system.n, 2 * system.n);
+        let c = system.mesh_damping(k);
+        let factor = system.factor_effective(scheme, k, c, h)?;
+        let zero = vec![0.0; n];
+        let mut unit = vec![0.0; d];
+        let (mut map, mut accel) = (Vec::with_capacity(d * d), Vec::with_capacity(n * d));
+        let mut x1 = vec![0.0; d];
+        for j in 0..d {
+            unit.fill(0.0);
+            unit[j] = 1.0;
+            let a = equilibrium_acceleration(system, mass, k, c, &unit, &zero);
+            step_increment(system, scheme, &factor, k, c, h, &unit, &a, &zero, &mut x1);
+            map.extend_from_slice(&x1);
+            accel.extend_from_slice(&a);
+        }
+        let (mut load0, mut load1) = (Vec::with_capacity(d * n), Vec::with_capacity(d * n));
+        let origin = vec![0.0; d];
+        let mut f = vec![0.0; n];
+        for i in 0..n {
+            f.fill(0.0);
+            f[i] = 1.0;
+            let a = equilibrium_acceleration(system, mass, k, c, &origin, &f);
+            step_increment(system, scheme, &factor, k, c, h, &origin, &a, &zero, &mut x1);
+            load0.extend_from_slice(&x1);
+            step_increment(system, scheme, &factor, k, c, h, &origin, &zero, &f, &mut x1);
+            load1.extend_from_slice(&x1);
+        }
+        // The actual load stepped at once rather than summed from unit loads: a balanced load
+        // (T1 / r1 = T2 / r2) then stays balanced to rounding, as in the textbook step.
+        let mut constant_load = vec![0.0; d];
+        if let Some(f) = constant {
+            let a = equilibrium_acceleration(system, mass, k, c, &origin, f);
+            step_increment(system, scheme, &factor, k, c, h, &origin, &a, f, &mut constant_load);
+        }
+        Ok(Level { k, c, map, load0, load1, accel, constant_load })
+    }
+}
+
+/// `y = m x + b` for a column-major (rows x cols) matrix, summing even and odd columns apart
+/// so that the dependency chain is half as long. `R` and `C` fix the sizes at compile time
+/// (0: use `rows` and `cols`), which unrolls the loops for the small models.
+#[inline(always)]
+fn affine<A: MulAdd, const R: usize, const C: usize>(
+    rows: usize,
+    cols: usize,
+    m: &[f64],
+    x: &[f64],
+    b: &[f64],
+    y: &mut [f64],
+    odd: &mut [f64],
+) {
+    let rows = if R == 0 { rows } else { R };
+    let cols = if C == 0 { cols } else { C };
+    let (m, x, b, y, odd) = (&m[..rows * cols], &x[..cols], &b[..rows], &mut y[..rows], &mut odd[..rows]);
+    y.copy_from_slice(b);
+    odd.fill(0.0);
+    let mut j = 0;
+    while j + 1 < cols {
+        let (even_col, odd_col) = (&m[j * rows..(j + 1) * rows], &m[(j + 1) * rows..(j + 2) * rows]);
+        for i in 0..rows {
+            y[i] = A::mul_add(even_col[i], x[j], y[i]);
+            odd[i] = A::mul_add(odd_col[i], x[j + 1], odd[i]);
+        }
+        j += 2;
+    }
+    if j < cols {
+        let col = &m[j * rows..(j + 1) * rows];
+        for i in 0..rows {
+            y[i] = A::mul_add(col[i], x[j], y[i]);
+        }
+    }
+    for i in 0..rows {
+        y[i] += odd[i];
+    }
+}
+
+/// Scratch space of the hot loop, allocated once per run.
+struct Scratch {
+    next: Vec<f64>,
+    odd: Vec<f64>,
+    load: Vec<f64>,
+    a: Vec<f64>,
 }
 
 struct NdofStepper<'s, 'o> {
     system: &'s Ndof<'s>,
     scheme: Scheme,
     h: f64,
-    state: NdofState,
+    fused: bool,
     mass: Mat<f64>,
+    /// x = (u, v).
+    x: Vec<f64>,
     levels: Vec<Level>,
     level_of: HashMap<u64, usize>,
     level: usize,
-    u_pred: Vec<f64>,
-    v_pred: Vec<f64>,
+    /// M^-1 f under a constant load.
+    constant_accel: Vec<f64>,
+    scratch: Scratch,
     out: NdofOutput<'o>,
 }
 
-impl NdofStepper<'_, '_> {
-    /// One step of length `h` to time `t1`; `factor` is that of the step's effective matrix.
-    fn step(&mut self, h: f64, t1: f64, factor: Option<&Mat<f64>>) {
-        let Scheme { gamma, beta } = self.scheme;
-        let Level { k, c, .. } = self.levels[self.level];
-        let s = &mut self.state;
-        for i in 0..self.system.n {
-            self.u_pred[i] = s.u[i] + h * s.v[i] + h * h * (0.5 - beta) * s.a[i];
-            self.v_pred[i] = s.v[i] + h * (1.0 - gamma) * s.a[i];
+/// Write sample `index`: (u, v) from x, a = accel x + minv_f, and k.
+#[inline(always)]
+fn write_sample<A: MulAdd, const N: usize>(
+    n: usize,
+    level: &Level,
+    x: &[f64],
+    minv_f: &[f64],
+    scratch: &mut Scratch,
+    out: &mut NdofOutput,
+    index: usize,
+) {
+    let n = if N == 0 { n } else { N };
+    let rows = index * n..(index + 1) * n;
+    if !out.u.is_empty() {
+        out.u[rows.clone()].copy_from_slice(&x[..n]);
+    }
+    if !out.v.is_empty() {
+        out.v[rows.clone()].copy_from_slice(&x[n..2 * n]);
+    }
+    if !out.a.is_empty() {
+        affine::<A, N, 0>(n, 2 * n, &level.accel, x, minv_f, &mut scratch.a, &mut scratch.odd);
+        out.a[rows].copy_from_slice(&scratch.a[..n]);
+    }
+    if let Some(k) = out.k.get_mut(index) {
+        *k = level.k;
+    }
+}
+
+/// Regular steps under a constant load from internal step `from` to `to`, recording the
+/// samples strictly between. `N` is the DOF count and `D = 2 N` when fixed at compile time
+/// (0: runtime).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn constant_load_steps<A: MulAdd, const N: usize, const D: usize>(
+    n: usize,
+    level: &Level,
+    x: &mut [f64],
+    minv_f: &[f64],
+    scratch: &mut Scratch,
+    out: &mut NdofOutput,
+    from: u64,
+    to: u64,
+    recorder: &mut Recorder,
+) {
+    let d = 2 * n;
+    for s in from + 1..=to {
+        affine::<A, D, D>(d, d, &level.map, x, &level.constant_load, &mut scratch.next, &mut scratch.odd);
+        for (xi, dxi) in x.iter_mut().zip(&scratch.next) {
+            *xi += dxi;
         }
-        self.system.force.eval(t1, &mut s.a);
-        self.system.residual(k, c, &self.u_pred, &self.v_pred, &mut s.a);
-        solve(factor.unwrap_or(&self.levels[self.level].factor), &mut s.a);
-        for i in 0..self.system.n {
-            s.u[i] = self.u_pred[i] + beta * h * h * s.a[i];
-            s.v[i] = self.v_pred[i] + gamma * h * s.a[i];
+        if s < to && recorder.next_before(to) == Some(s) {
+            write_sample::<A, N>(n, level, x, minv_f, scratch, out, recorder.index);
+            recorder.advance(1);
         }
     }
 }
 
+/// [`constant_load_steps`] with its sizes fixed for the small models, and FMA or not.
+#[allow(clippy::too_many_arguments)]
+fn dispatch_constant_load_steps<A: MulAdd>(
+    n: usize,
+    level: &Level,
+    x: &mut [f64],
+    minv_f: &[f64],
+    scratch: &mut Scratch,
+    out: &mut NdofOutput,
+    from: u64,
+    to: u64,
+    recorder: &mut Recorder,
+) {
+    match n {
+        1 => constant_load_steps::<A, 1, 2>(n, level, x, minv_f, scratch, out, from, to, recorder),
+        2 => constant_load_steps::<A, 2, 4>(n, level, x, minv_f, scratch, out, from, to, recorder),
+        3 => constant_load_steps::<A, 3, 6>(n, level, x, minv_f, scratch, out, from, to, recorder),
+        4 => constant_load_steps::<A, 4, 8>(n, level, x, minv_f, scratch, out, from, to, recorder),
+        _ => constant_load_steps::<A, 0, 0>(n, level, x, minv_f, scratch, out, from, to, recorder),
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn dispatch_constant_load_steps_fma(
+    n: usize,
+    level: &Level,
+    x: &mut [f64],
+    minv_f: &[f64],
+    scratch: &mut Scratch,
+    out: &mut NdofOutput,
+    from: u64,
+    to: u64,
+    recorder: &mut Recorder,
+) {
+    dispatch_constant_load_steps::<Fused>(n, level, x, minv_f, scratch, out, from, to, recorder)
+}
+
+impl NdofStepper<'_, '_> {
+    fn force_at(&self, t: f64) -> Vec<f64> {
+        let mut f = vec![0.0; self.system.n];
+        self.system.force.eval(t, &mut f);
+        f
+    }
+
+    /// M^-1 f(t): the load part of the acceleration.
+    fn accel_load(&self, t: f64) -> Vec<f64> {
+        if self.system.force.is_constant() {
+            return self.constant_accel.clone();
+        }
+        let mut f = self.force_at(t);
+        solve(&self.mass, &mut f);
+        f
+    }
+
+    /// The state at the end of the run, with the acceleration as the samples give it.
+    fn state_at(&mut self, position: Position, t: f64) -> NdofState {
+        let n = self.system.n;
+        let minv_f = self.accel_load(t);
+        let level = &self.levels[self.level];
+        let s = &mut self.scratch;
+        if self.fused {
+            affine::<Fused, 0, 0>(n, 2 * n, &level.accel, &self.x, &minv_f, &mut s.a, &mut s.odd);
+        } else {
+            affine::<Plain, 0, 0>(n, 2 * n, &level.accel, &self.x, &minv_f, &mut s.a, &mut s.odd);
+        }
+        NdofState { position, u: self.x[..n].to_vec(), v: self.x[n..].to_vec(), a: s.a[..n].to_vec() }
+    }
+}
+
 impl Stepper for NdofStepper<'_, '_> {
-    fn set_stiffness(&mut self, k: f64, t: f64) -> Result<()> {
+    fn set_stiffness(&mut self, k: f64, _t: f64) -> Result<()> {
         if !(k.is_finite() && k >= 0.0) {
             return Err(GearError::invalid("stiffness", format!("finite values >= 0, got {k}")));
         }
         self.level = match self.level_of.get(&k.to_bits()) {
             Some(&level) => level,
             None => {
-                let c = self.system.mesh_damping(k);
-                let factor = self.system.factor_effective(self.scheme, k, c, self.h)?;
-                self.levels.push(Level { k, c, factor });
+                let constant = match self.system.force {
+                    Force::Constant(f) => Some(f),
+                    Force::Sampled { .. } => None,
+                };
+                self.levels.push(Level::new(self.system, self.scheme, &self.mass, k, self.h, constant)?);
                 self.level_of.insert(k.to_bits(), self.levels.len() - 1);
                 self.levels.len() - 1
             }
         };
-        let c = self.levels[self.level].c;
-        let s = &mut self.state;
-        self.system.force.eval(t, &mut s.a);
-        self.system.residual(k, c, &s.u, &s.v, &mut s.a);
-        solve(&self.mass, &mut s.a);
         Ok(())
     }
 
     fn regular_steps(&mut self, grid: &Grid, from: u64, to: u64, recorder: &mut Recorder) {
+        let n = self.system.n;
+        let level = &self.levels[self.level];
+        if self.system.force.is_constant() {
+            let (x, minv_f, scratch, out) = (&mut self.x, &self.constant_accel, &mut self.scratch, &mut self.out);
+            if self.fused {
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: `fused` is set only where the CPU reports FMA.
+                unsafe {
+                    dispatch_constant_load_steps_fma(n, level, x, minv_f, scratch, out, from, to, recorder)
+                }
+            } else {
+                dispatch_constant_load_steps::<Plain>(n, level, x, minv_f, scratch, out, from, to, recorder)
+            }
+            return;
+        }
+        let d = 2 * n;
+        let mut f0 = self.force_at(grid.time(from));
         for s in from + 1..=to {
-            self.step(self.h, grid.time(s), None);
+            let f1 = self.force_at(grid.time(s));
+            let level = &self.levels[self.level];
+            let scratch = &mut self.scratch;
+            scratch.load.fill(0.0);
+            for i in 0..n {
+                for r in 0..d {
+                    scratch.load[r] += level.load0[i * d + r] * f0[i] + level.load1[i * d + r] * f1[i];
+                }
+            }
+            affine::<Plain, 0, 0>(d, d, &level.map, &self.x, &scratch.load, &mut scratch.next, &mut scratch.odd);
+            for (xi, dxi) in self.x.iter_mut().zip(&scratch.next) {
+                *xi += dxi;
+            }
+            f0 = f1;
             if s < to && recorder.next_before(to) == Some(s) {
                 self.record(recorder.index, grid.time(s));
                 recorder.advance(1);
@@ -249,23 +518,25 @@ impl Stepper for NdofStepper<'_, '_> {
     }
 
     fn step_between(&mut self, t0: f64, t1: f64) -> Result<()> {
-        let Level { k, c, .. } = self.levels[self.level];
+        let (k, c) = (self.levels[self.level].k, self.levels[self.level].c);
         let factor = self.system.factor_effective(self.scheme, k, c, t1 - t0)?;
-        self.step(t1 - t0, t1, Some(&factor));
+        let a = equilibrium_acceleration(self.system, &self.mass, k, c, &self.x, &self.force_at(t0));
+        let mut dx = vec![0.0; 2 * self.system.n];
+        step_increment(self.system, self.scheme, &factor, k, c, t1 - t0, &self.x, &a, &self.force_at(t1), &mut dx);
+        for (xi, dxi) in self.x.iter_mut().zip(&dx) {
+            *xi += dxi;
+        }
         Ok(())
     }
 
-    fn record(&mut self, index: usize, _t: f64) {
-        let n = self.system.n;
-        let rows = index * n..(index + 1) * n;
-        let s = &self.state;
-        for (slice, values) in [(&mut *self.out.u, &s.u), (&mut *self.out.v, &s.v), (&mut *self.out.a, &s.a)] {
-            if !slice.is_empty() {
-                slice[rows.clone()].copy_from_slice(values);
-            }
-        }
-        if !self.out.k.is_empty() {
-            self.out.k[index] = self.levels[self.level].k;
+    fn record(&mut self, index: usize, t: f64) {
+        // The same arithmetic as the fast loop's samples, so that chunking changes no bit.
+        let minv_f = self.accel_load(t);
+        let (n, level) = (self.system.n, &self.levels[self.level]);
+        if self.fused {
+            write_sample::<Fused, 0>(n, level, &self.x, &minv_f, &mut self.scratch, &mut self.out, index);
+        } else {
+            write_sample::<Plain, 0>(n, level, &self.x, &minv_f, &mut self.scratch, &mut self.out, index);
         }
     }
 }
@@ -294,25 +565,30 @@ pub fn integrate<T: Timeline>(
     }
     let t_end = grid.time(state.position.step + n_out as u64 * grid.substeps());
     system.force.validate(n, t_end)?;
-    let position = state.position;
-    let k0 = timeline.segment_stiffness(position.segment);
-    let c0 = system.mesh_damping(k0);
+    let mass = mass_factor(system)?;
+    let mut constant_accel = vec![0.0; n];
+    if let Force::Constant(f) = system.force {
+        constant_accel.copy_from_slice(f);
+        solve(&mass, &mut constant_accel);
+    }
+    let scratch = Scratch { next: vec![0.0; 2 * n], odd: vec![0.0; 2 * n], load: vec![0.0; 2 * n], a: vec![0.0; n] };
     let mut stepper = NdofStepper {
         system,
         scheme,
         h: grid.step_length(),
-        state: state.clone(),
-        mass: mass_factor(system)?,
-        levels: vec![Level { k: k0, c: c0, factor: system.factor_effective(scheme, k0, c0, grid.step_length())? }],
-        level_of: HashMap::from([(k0.to_bits(), 0)]),
+        fused: cpu_has_fma(),
+        mass,
+        x: [state.u.as_slice(), state.v.as_slice()].concat(),
+        levels: vec![],
+        level_of: HashMap::new(),
         level: 0,
-        u_pred: vec![0.0; n],
-        v_pred: vec![0.0; n],
+        constant_accel,
+        scratch,
         out,
     };
-    let mut position = position;
+    let mut position = state.position;
+    stepper.set_stiffness(timeline.segment_stiffness(position.segment), grid.time(position.step))?;
     drive(&mut stepper, timeline, grid, &mut position, n_out)?;
-    *state = stepper.state;
-    state.position = position;
+    *state = stepper.state_at(position, grid.time(position.step));
     Ok(())
 }

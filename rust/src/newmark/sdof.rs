@@ -9,7 +9,7 @@
 
 use std::collections::HashMap;
 
-use super::{drive, Grid, Position, Recorder, Scheme, Stepper};
+use super::{cpu_has_fma, drive, Fused, Grid, MulAdd, Plain, Position, Recorder, Scheme, Stepper};
 use crate::error::{check_non_negative, check_positive, GearError, Result};
 use crate::force::Force;
 use crate::mesh_stiffness::Timeline;
@@ -120,28 +120,6 @@ impl StepMap {
     }
 }
 
-/// Multiply-add, plain or fused: the hot loops are written once and compiled twice, with the
-/// `fma` target feature where the CPU has it (`f64::mul_add` without it is a library call).
-trait MulAdd {
-    fn mul_add(a: f64, b: f64, c: f64) -> f64;
-}
-
-struct Plain;
-impl MulAdd for Plain {
-    #[inline(always)]
-    fn mul_add(a: f64, b: f64, c: f64) -> f64 {
-        a * b + c
-    }
-}
-
-struct Fused;
-impl MulAdd for Fused {
-    #[inline(always)]
-    fn mul_add(a: f64, b: f64, c: f64) -> f64 {
-        a.mul_add(b, c)
-    }
-}
-
 /// What the hot loop needs of one stiffness level under a constant load F: the map with its
 /// load terms summed, and the acceleration `a = au u + av v + af` of the equation of motion.
 #[derive(Debug, Clone, Copy)]
@@ -234,17 +212,6 @@ unsafe fn constant_load_steps_fma(
     out: &mut SdofOutput,
 ) -> (f64, f64) {
     constant_load_steps::<Fused>(level, state, head, stride, records, first, tail, out)
-}
-
-fn cpu_has_fma() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::is_x86_feature_detected!("fma")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
 }
 
 struct SdofStepper<'s, 'o> {
