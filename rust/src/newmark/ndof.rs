@@ -331,7 +331,7 @@ struct NdofStepper<'s, 'o> {
 
 /// Write sample `index`: (u, v) from x, a = accel x + minv_f, and k.
 #[inline(always)]
-fn write_sample<A: MulAdd, const N: usize>(
+fn write_sample<A: MulAdd, const N: usize, const D: usize>(
     n: usize,
     level: &Level,
     x: &[f64],
@@ -349,7 +349,7 @@ fn write_sample<A: MulAdd, const N: usize>(
         out.v[rows.clone()].copy_from_slice(&x[n..2 * n]);
     }
     if !out.a.is_empty() {
-        affine::<A, N, 0>(n, 2 * n, &level.accel, x, minv_f, &mut scratch.a, &mut scratch.odd);
+        affine::<A, N, D>(n, 2 * n, &level.accel, x, minv_f, &mut scratch.a, &mut scratch.odd);
         out.a[rows].copy_from_slice(&scratch.a[..n]);
     }
     if let Some(k) = out.k.get_mut(index) {
@@ -374,15 +374,48 @@ fn constant_load_steps<A: MulAdd, const N: usize, const D: usize>(
     recorder: &mut Recorder,
 ) {
     let d = 2 * n;
-    for s in from + 1..=to {
-        affine::<A, D, D>(d, d, &level.map, x, &level.constant_load, &mut scratch.next, &mut scratch.odd);
-        for (xi, dxi) in x.iter_mut().zip(&scratch.next) {
-            *xi += dxi;
+    let mut s = from;
+    while s < to {
+        let stop = recorder.next_before(to).unwrap_or(to);
+        if D > 0 {
+            // The state in registers: the map is read from cache, off the dependency chain.
+            let mut xs = [0.0; D];
+            xs.copy_from_slice(x);
+            for _ in s..stop {
+                increment_fixed::<A, D>(&level.map, &level.constant_load, &mut xs);
+            }
+            x.copy_from_slice(&xs);
+        } else {
+            for _ in s..stop {
+                affine::<A, 0, 0>(d, d, &level.map, x, &level.constant_load, &mut scratch.next, &mut scratch.odd);
+                for (xi, dxi) in x.iter_mut().zip(&scratch.next) {
+                    *xi += dxi;
+                }
+            }
         }
-        if s < to && recorder.next_before(to) == Some(s) {
-            write_sample::<A, N>(n, level, x, minv_f, scratch, out, recorder.index);
+        s = stop;
+        if s < to {
+            write_sample::<A, N, D>(n, level, x, minv_f, scratch, out, recorder.index);
             recorder.advance(1);
         }
+    }
+}
+
+/// `x += map x + load` for a fixed size, with the same order of operations as [`affine`].
+#[inline(always)]
+fn increment_fixed<A: MulAdd, const D: usize>(map: &[f64], load: &[f64], x: &mut [f64; D]) {
+    let map = &map[..D * D];
+    let mut even = [0.0; D];
+    even.copy_from_slice(&load[..D]);
+    let mut odd = [0.0; D];
+    for j in (0..D).step_by(2) {
+        for i in 0..D {
+            even[i] = A::mul_add(map[j * D + i], x[j], even[i]);
+            odd[i] = A::mul_add(map[(j + 1) * D + i], x[j + 1], odd[i]);
+        }
+    }
+    for i in 0..D {
+        x[i] += even[i] + odd[i];
     }
 }
 
@@ -534,9 +567,9 @@ impl Stepper for NdofStepper<'_, '_> {
         let minv_f = self.accel_load(t);
         let (n, level) = (self.system.n, &self.levels[self.level]);
         if self.fused {
-            write_sample::<Fused, 0>(n, level, &self.x, &minv_f, &mut self.scratch, &mut self.out, index);
+            write_sample::<Fused, 0, 0>(n, level, &self.x, &minv_f, &mut self.scratch, &mut self.out, index);
         } else {
-            write_sample::<Plain, 0>(n, level, &self.x, &minv_f, &mut self.scratch, &mut self.out, index);
+            write_sample::<Plain, 0, 0>(n, level, &self.x, &minv_f, &mut self.scratch, &mut self.out, index);
         }
     }
 }
