@@ -1,0 +1,118 @@
+//! Criterion benchmarks of the Newmark kernels, every step's (u, v, a) kept in buffers that are
+//! allocated (and touched) outside the timed loop. Throughput is in internal steps.
+//!
+//! `cargo bench --bench newmark`; the Python suite (`python benches/compare.py`) times the same
+//! kernels through the bindings next to numba, numpy and scipy.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use gearcore::force::Force;
+use gearcore::mesh_stiffness::{ConstantStiffness, RectangularMesh};
+use gearcore::newmark::ndof::{self, MeshCoupling, Ndof, NdofOutput, NdofState};
+use gearcore::newmark::sdof::{self, Damping, Sdof, SdofOutput, SdofState};
+use gearcore::newmark::{Grid, Scheme};
+
+const TE: f64 = 60.0 / (22.0 * 550.0);
+const M_E: f64 = 0.10745;
+const F: f64 = 967.0;
+const FS: f64 = 2e6; // internal = output rate: every step kept
+
+fn mu() -> f64 {
+    2.0 * 0.05 * (M_E / 4.98e7f64).sqrt()
+}
+
+fn meshes() -> [(&'static str, RectangularMesh); 2] {
+    let mut pinion = vec![1.0; 22];
+    pinion[0] = 0.7;
+    [
+        ("healthy", RectangularMesh::healthy(6e7, 3e7, 1.66, TE).unwrap()),
+        ("localized", RectangularMesh::new(6e7, 3e7, 1.66, TE, pinion, vec![1.0; 44]).unwrap()),
+    ]
+}
+
+fn sdof_piecewise(c: &mut Criterion) {
+    let mut group = c.benchmark_group("sdof_piecewise");
+    group.sample_size(10);
+    let force = [F];
+    let system = Sdof { mass: M_E, damping: Damping::new(0.0, mu()).unwrap(), force: Force::Constant(&force) };
+    let grid = Grid::new(FS, 1).unwrap();
+    for n in [100_000usize, 1_000_000, 10_000_000] {
+        let (mut u, mut v, mut a) = (vec![1.0; n], vec![1.0; n], vec![1.0; n]);
+        group.throughput(Throughput::Elements(n as u64));
+        for (name, mesh) in meshes() {
+            group.bench_with_input(BenchmarkId::new(name, n), &n, |b, &n| {
+                b.iter(|| {
+                    let mut state = SdofState::new(&mesh, &grid, 0, F / 6e7, 0.0).unwrap();
+                    let out = SdofOutput { u: &mut u, v: &mut v, a: &mut a, k: &mut [] };
+                    sdof::integrate(&system, Scheme::default(), &mesh, &grid, &mut state, n, out).unwrap();
+                    state
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
+fn ndof_run<T: gearcore::mesh_stiffness::Timeline>(system: &Ndof, timeline: &T, n_steps: usize, buffers: &mut [Vec<f64>; 3]) {
+    let grid = Grid::new(FS, 1).unwrap();
+    let u0 = vec![1e-5; system.n];
+    let mut state = NdofState::new(system, timeline, &grid, 0, u0, vec![0.0; system.n]).unwrap();
+    let [u, v, a] = buffers;
+    let out = NdofOutput { u, v, a, k: &mut [] };
+    ndof::integrate(system, Scheme::default(), timeline, &grid, &mut state, n_steps, out).unwrap();
+}
+
+fn torsional(c: &mut Criterion) {
+    let mut group = c.benchmark_group("torsional_2dof");
+    group.sample_size(10);
+    let (r1, r2) = (0.020673, 0.041346);
+    let (j1, j2) = (5.7403e-5, 9.1845e-4);
+    let (mass, zeros, direction, force) = ([j1, 0.0, 0.0, j2], [0.0; 4], [r1, r2], [20.0, 20.0 * r2 / r1]);
+    let system = Ndof {
+        n: 2,
+        mass: &mass,
+        damping: &zeros,
+        stiffness: &zeros,
+        mesh: Some(MeshCoupling { direction: &direction, damping: Damping::new(0.0, mu()).unwrap() }),
+        force: Force::Constant(&force),
+    };
+    let [(_, mesh), _] = meshes();
+    let n = 1_000_000;
+    let mut buffers = [vec![1.0; 2 * n], vec![1.0; 2 * n], vec![1.0; 2 * n]];
+    group.throughput(Throughput::Elements(n as u64));
+    group.bench_function(BenchmarkId::new("healthy", n), |b| b.iter(|| ndof_run(&system, &mesh, n, &mut buffers)));
+    group.finish();
+}
+
+/// A chain of `n` unit masses and springs, Rayleigh damped: constant matrices of any size.
+fn chain(n: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+    let mut k = vec![0.0; n * n];
+    for i in 0..n {
+        k[i * n + i] = 2e6;
+        if i + 1 < n {
+            k[i * n + i + 1] = -1e6;
+            k[(i + 1) * n + i] = -1e6;
+        }
+    }
+    let m: Vec<f64> = (0..n * n).map(|i| if i % (n + 1) == 0 { 1.0 } else { 0.0 }).collect();
+    let c: Vec<f64> = k.iter().zip(&m).map(|(k, m)| 1e-5 * k + 1.0 * m).collect();
+    (m, c, k, vec![1.0; n])
+}
+
+fn ndof_sizes(c: &mut Criterion) {
+    let mut group = c.benchmark_group("ndof_chain");
+    group.sample_size(10);
+    let n_steps = 100_000;
+    for n in [2usize, 8, 32] {
+        let (m, damping, k, f) = chain(n);
+        let system = Ndof { n, mass: &m, damping: &damping, stiffness: &k, mesh: None, force: Force::Constant(&f) };
+        let mut buffers = [vec![1.0; n * n_steps], vec![1.0; n * n_steps], vec![1.0; n * n_steps]];
+        group.throughput(Throughput::Elements(n_steps as u64));
+        group.bench_function(BenchmarkId::new("dof", n), |b| {
+            b.iter(|| ndof_run(&system, &ConstantStiffness(0.0), n_steps, &mut buffers))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, sdof_piecewise, torsional, ndof_sizes);
+criterion_main!(benches);
