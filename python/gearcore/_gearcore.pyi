@@ -38,6 +38,7 @@ def integrate_sdof(
     u: float = 0.0,
     v: float = 0.0,
     record: bool = True,
+    record_stiffness: bool = True,
     gamma: float = 0.5,
     beta: float = 0.25,
 ) -> tuple[_F64, _F64, _F64, _F64, tuple[int, float, float]]: ...
@@ -58,6 +59,7 @@ def integrate_ndof(
     u: Optional[list[float]] = None,
     v: Optional[list[float]] = None,
     record: bool = True,
+    record_stiffness: bool = True,
     gamma: float = 0.5,
     beta: float = 0.25,
 ) -> tuple[_F64, _F64, _F64, _F64, tuple[int, list[float], list[float], list[float]]]: ...

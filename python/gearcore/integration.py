@@ -67,7 +67,7 @@ def newmark(
         force = np.append(force, force[-1])
         u, v, a, _, _ = _gearcore.integrate_sdof(
             stiffness, mass, damping, 0.0, force, dt, 1.0 / dt, 1, force.size - 1,
-            u=_validate.real("u0", u0), v=_validate.real("v0", v0), gamma=gamma, beta=beta)
+            u=_validate.real("u0", u0), v=_validate.real("v0", v0), record_stiffness=False, gamma=gamma, beta=beta)
         return u, v, a
     matrices = [_validate.float_array(name, x, 2) for name, x in (("m", m), ("c", c), ("k", k))]
     n = matrices[0].shape[0]
@@ -87,5 +87,5 @@ def newmark(
     force = np.concatenate([force, force[-1:]])
     u, v, a, _, _ = _gearcore.integrate_ndof(
         0.0, *matrices, None, 0.0, 0.0, force, dt, 1.0 / dt, 1, force.shape[0] - 1,
-        u=initial[0], v=initial[1], gamma=gamma, beta=beta)
+        u=initial[0], v=initial[1], record_stiffness=False, gamma=gamma, beta=beta)
     return u, v, a

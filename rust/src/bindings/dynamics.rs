@@ -105,14 +105,16 @@ type SdofResult<'py> =
     (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, (u64, f64, f64));
 
 /// integrate_sdof(stiffness, mass, damping_constant, damping_proportional, force, force_interval,
-///                fs, substeps, n_out, step=0, u=0.0, v=0.0, record=True, gamma=0.5, beta=0.25)
+///                fs, substeps, n_out, step=0, u=0.0, v=0.0, record=True, record_stiffness=True,
+///                gamma=0.5, beta=0.25)
 ///
 /// Newmark integration of `m q'' + c(k) q' + k(t) q = F(t)` over `n_out` output samples at
 /// `fs` Hz, `substeps` internal steps each, from internal step `step` in state (u, v).
-/// Returns (u, v, a, k) at the samples (empty when `record` is false) and the end state
-/// (step, u, v), which continues the run bit for bit.
+/// Returns (u, v, a, k) at the samples (empty when `record` is false; k empty when
+/// `record_stiffness` is false) and the end state (step, u, v), which continues the run bit
+/// for bit.
 #[pyfunction]
-#[pyo3(signature = (stiffness, mass, damping_constant, damping_proportional, force, force_interval, fs, substeps, n_out, step=0, u=0.0, v=0.0, record=true, gamma=0.5, beta=0.25))]
+#[pyo3(signature = (stiffness, mass, damping_constant, damping_proportional, force, force_interval, fs, substeps, n_out, step=0, u=0.0, v=0.0, record=true, record_stiffness=true, gamma=0.5, beta=0.25))]
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_sdof<'py>(
     py: Python<'py>,
@@ -129,6 +131,7 @@ pub fn integrate_sdof<'py>(
     u: f64,
     v: f64,
     record: bool,
+    record_stiffness: bool,
     gamma: f64,
     beta: f64,
 ) -> PyResult<SdofResult<'py>> {
@@ -136,7 +139,8 @@ pub fn integrate_sdof<'py>(
     // Copied: Python may write to its array while the GIL is released.
     let force_values = force.as_slice()?.to_vec();
     let len = if record { n_out } else { 0 };
-    let arrays = [zeros(py, len)?, zeros(py, len)?, zeros(py, len)?, zeros(py, len)?];
+    let k_len = if record_stiffness { len } else { 0 };
+    let arrays = [zeros(py, len)?, zeros(py, len)?, zeros(py, len)?, zeros(py, k_len)?];
     // SAFETY: the arrays were just created here and no other code holds a reference to them.
     let [uo, vo, ao, ko] = unsafe { arrays.each_ref().map(|a| a.as_slice_mut().expect("new arrays are contiguous")) };
     let end = detached(py, move || {
@@ -191,14 +195,15 @@ type NdofResult<'py> = (
 
 /// integrate_ndof(stiffness, m, c, k, mesh_direction, mesh_damping_constant,
 ///                mesh_damping_proportional, force, force_interval, fs, substeps, n_out,
-///                step=0, u=None, v=None, record=True, gamma=0.5, beta=0.25)
+///                step=0, u=None, v=None, record=True, record_stiffness=True, gamma=0.5,
+///                beta=0.25)
 ///
 /// Newmark integration of `M u'' + (C0 + c(k) d d^T) u' + (K0 + k(t) d d^T) u = f(t)`.
 /// `m`, `c`, `k` are (n, n); `mesh_direction` is d, (n,) or None for no mesh term; `force` is
 /// (1, n) constant or (samples, n) every `force_interval` s. Returns (u, v, a) as (n_out, n)
 /// arrays, k at the samples, and the end state (step, u, v, a); a is that of equilibrium.
 #[pyfunction]
-#[pyo3(signature = (stiffness, m, c, k, mesh_direction, mesh_damping_constant, mesh_damping_proportional, force, force_interval, fs, substeps, n_out, step=0, u=None, v=None, record=true, gamma=0.5, beta=0.25))]
+#[pyo3(signature = (stiffness, m, c, k, mesh_direction, mesh_damping_constant, mesh_damping_proportional, force, force_interval, fs, substeps, n_out, step=0, u=None, v=None, record=true, record_stiffness=true, gamma=0.5, beta=0.25))]
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_ndof<'py>(
     py: Python<'py>,
@@ -218,6 +223,7 @@ pub fn integrate_ndof<'py>(
     u: Option<Vec<f64>>,
     v: Option<Vec<f64>>,
     record: bool,
+    record_stiffness: bool,
     gamma: f64,
     beta: f64,
 ) -> PyResult<NdofResult<'py>> {
@@ -239,7 +245,7 @@ pub fn integrate_ndof<'py>(
     let force_values = force.as_slice()?.to_vec();
     let rows = if record { n_out } else { 0 };
     let states = [zeros(py, [rows, n])?, zeros(py, [rows, n])?, zeros(py, [rows, n])?];
-    let stiffness_out = zeros(py, rows)?;
+    let stiffness_out = zeros(py, if record_stiffness { rows } else { 0 })?;
     // SAFETY: the arrays were just created here and no other code holds a reference to them.
     let ([uo, vo, ao], ko) = unsafe {
         (states.each_ref().map(|a| a.as_slice_mut().expect("new arrays are contiguous")), stiffness_out.as_slice_mut()?)

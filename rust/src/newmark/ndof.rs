@@ -349,8 +349,14 @@ fn write_sample<A: MulAdd, const N: usize, const D: usize>(
         out.v[rows.clone()].copy_from_slice(&x[n..2 * n]);
     }
     if !out.a.is_empty() {
-        affine::<A, N, D>(n, 2 * n, &level.accel, x, minv_f, &mut scratch.a, &mut scratch.odd);
-        out.a[rows].copy_from_slice(&scratch.a[..n]);
+        if N > 0 {
+            let (mut a, mut odd) = ([0.0; N], [0.0; N]);
+            affine::<A, N, D>(n, 2 * n, &level.accel, x, minv_f, &mut a, &mut odd);
+            out.a[rows].copy_from_slice(&a);
+        } else {
+            affine::<A, N, D>(n, 2 * n, &level.accel, x, minv_f, &mut scratch.a, &mut scratch.odd);
+            out.a[rows].copy_from_slice(&scratch.a[..n]);
+        }
     }
     if let Some(k) = out.k.get_mut(index) {
         *k = level.k;
@@ -375,22 +381,30 @@ fn constant_load_steps<A: MulAdd, const N: usize, const D: usize>(
 ) {
     let d = 2 * n;
     let mut s = from;
-    while s < to {
-        let stop = recorder.next_before(to).unwrap_or(to);
-        if D > 0 {
-            // The state in registers: the map is read from cache, off the dependency chain.
-            let mut xs = [0.0; D];
-            xs.copy_from_slice(x);
+    if D > 0 {
+        // The state in registers: the map is read from cache, off the dependency chain.
+        let mut xs = [0.0; D];
+        xs.copy_from_slice(x);
+        while s < to {
+            let stop = recorder.next_before(to).unwrap_or(to);
             for _ in s..stop {
                 increment_fixed::<A, D>(&level.map, &level.constant_load, &mut xs);
             }
-            x.copy_from_slice(&xs);
-        } else {
-            for _ in s..stop {
-                affine::<A, 0, 0>(d, d, &level.map, x, &level.constant_load, &mut scratch.next, &mut scratch.odd);
-                for (xi, dxi) in x.iter_mut().zip(&scratch.next) {
-                    *xi += dxi;
-                }
+            s = stop;
+            if s < to {
+                write_sample::<A, N, D>(n, level, &xs, minv_f, scratch, out, recorder.index);
+                recorder.advance(1);
+            }
+        }
+        x.copy_from_slice(&xs);
+        return;
+    }
+    while s < to {
+        let stop = recorder.next_before(to).unwrap_or(to);
+        for _ in s..stop {
+            affine::<A, 0, 0>(d, d, &level.map, x, &level.constant_load, &mut scratch.next, &mut scratch.odd);
+            for (xi, dxi) in x.iter_mut().zip(&scratch.next) {
+                *xi += dxi;
             }
         }
         s = stop;
