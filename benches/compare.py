@@ -1,0 +1,135 @@
+"""Time gearcore against what users would otherwise use, side by side in one process, and print
+one table: case, size, the time of each implementation and its ratio to gearcore.
+
+    python benches/compare.py            # all cases (about two minutes)
+    python benches/compare.py --quick    # the small sizes only
+
+Each time is the minimum over repeated runs (at least 3, or 1 s of runs), on the same inputs
+and with the same output kept (every step's displacement, velocity and acceleration). Compile
+time of numba is excluded (one warm-up call). The machine is shared and noisy: read the ratios,
+which are measured together, not the absolute times.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+from typing import Callable, Optional
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(__file__))
+import peers  # noqa: E402
+
+import gearcore  # noqa: E402
+
+
+def best_time(run: Callable[[], object], min_repeats: int = 3, budget: float = 1.0) -> float:
+    run()  # warm-up: numba compilation, page cache, plan caches
+    times: list[float] = []
+    start = time.perf_counter()
+    while len(times) < min_repeats or (time.perf_counter() - start < budget and len(times) < 20):
+        t0 = time.perf_counter()
+        result = run()
+        times.append(time.perf_counter() - t0)
+        del result
+    return min(times)
+
+
+def cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo") as info:
+            for line in info:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def newmark_cases(quick: bool) -> list[tuple[str, int, dict[str, Optional[Callable[[], object]]]]]:
+    fs = 2e6  # internal rate = output rate: every step kept
+    sizes = [10**5] if quick else [10**5, 10**6, 10**7]
+    cases = []
+    crack = (gearcore.LocalizedDefect("pinion", 0, 0.3),)
+    for defects, label in (((), "healthy"), (crack, "localized defect")):
+        for n in sizes:
+            args = peers.sdof_args(n, fs, defects)
+            cases.append((f"SDOF Newmark, {label}", n, {
+                "gearcore": lambda n=n, d=defects: peers.gearcore_sdof(n, fs, d),
+                "numba": (lambda a=args: peers.newmark_sdof_numba(*a)) if peers.numba else None,
+                "python": (lambda a=args: peers.newmark_sdof_python(*a)) if n <= 10**5 else None,
+            }))
+    for n in ([10**4] if quick else [10**4, 10**6]):
+        args = peers.torsional_args(n, fs)
+        cases.append(("2-DOF torsional Newmark", n, {
+            "gearcore": lambda n=n: peers.gearcore_torsional(n, fs),
+            "numba": (lambda a=args: peers.newmark_2dof_numba(*a)) if peers.numba else None,
+            "numpy solve": (lambda a=args: peers.newmark_2dof_python(*a)) if n <= 10**4 else None,
+        }))
+    return cases
+
+
+def matched_accuracy_case(duration: float = 0.1, fs: float = 20_000.0, target: float = 1e-3):
+    """The paper's case over `duration`, each method at the cheapest setting whose q is within
+    `target` of the static deflection of a very fine run."""
+    static = peers.F / peers.STIFFNESS.mean
+    reference = gearcore.simulate(duration=duration, fs=fs, substeps=4000, discard=0.0).q
+    error = lambda q: np.abs(q - reference).max() / static  # noqa: E731
+    impls: dict[str, Optional[Callable[[], object]]] = {}
+    notes = []
+    for substeps in (2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64):
+        run = lambda s=substeps: gearcore.simulate(duration=duration, fs=fs, substeps=s, discard=0.0).q  # noqa: E731
+        if error(run()) <= target:
+            impls["gearcore"] = run
+            notes.append(f"gearcore {substeps} substeps")
+            break
+    if peers.numba:
+        for factor in (8, 16, 32, 64, 128, 256, 512, 1024):
+            n = round(duration * fs) * factor
+            args = peers.sdof_args(n, fs * factor)
+            run = lambda a=args, f=factor: peers.newmark_sdof_numba(*a)[0][::f]  # noqa: E731
+            if error(run()) <= target:
+                impls["numba"] = run
+                notes.append(f"numba {factor} steps per sample")
+                break
+    for method in ("DOP853", "LSODA", "Radau"):
+        for rtol in (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9):
+            run = lambda m=method, r=rtol: peers.solve_ivp_piecewise(m, r, duration, fs)  # noqa: E731
+            if error(run()) <= target:
+                impls[f"solve_ivp {method}"] = run
+                notes.append(f"{method} rtol {rtol:g}")
+                break
+    return (f"paper case {duration:g} s, error <= {target:g}", round(duration * fs), impls), "; ".join(notes)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="small sizes only")
+    args = parser.parse_args()
+    cases = newmark_cases(args.quick)
+    matched, notes = matched_accuracy_case()
+    cases.append(matched)
+    print(f"gearcore {gearcore.__version__} on {cpu_model()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+          f"numpy {np.__version__}" + (f", numba {peers.numba.__version__}" if peers.numba else ""))
+    print()
+    print("| case | size | implementation | time | ratio to gearcore |")
+    print("|---|---:|---|---:|---:|")
+    for name, size, impls in cases:
+        base = best_time(impls["gearcore"])  # type: ignore[arg-type]
+        for impl, run in impls.items():
+            if run is None:
+                continue
+            elapsed = base if impl == "gearcore" else best_time(run)
+            per = f" ({elapsed / size * 1e9:.1f} ns/step)" if "Newmark" in name else ""
+            print(f"| {name} | {size:,} | {impl} | {elapsed * 1e3:.2f} ms{per} | {elapsed / base:.1f} |")
+    print()
+    print(f"Matched accuracy settings: {notes}.")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
