@@ -41,6 +41,7 @@ def integrate_sdof(
     record_stiffness: bool = True,
     gamma: float = 0.5,
     beta: float = 0.25,
+    threads: int = 1,
 ) -> tuple[_F64, _F64, _F64, _F64, tuple[int, float, float]]: ...
 def integrate_ndof(
     stiffness: Union[RectangularMesh, float],

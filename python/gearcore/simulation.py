@@ -110,6 +110,7 @@ def simulate(
     discard: Optional[float] = None,
     gamma: float = 0.5,
     beta: float = 0.25,
+    threads: int = 1,
 ) -> SimulationResult:
     """Simulate the gear pair in steady running and return its response.
 
@@ -146,6 +147,10 @@ def simulate(
         case); 0 without damping.
     gamma, beta : float
         Newmark parameters; the default (1/2, 1/4) is the average-acceleration rule.
+    threads : int
+        Threads for the record of the elastic model: more than one runs overlapped blocks in
+        parallel, which agree with the one-thread run to 1e-12 of the response (not bit for
+        bit). Runs without damping stay on one thread.
 
     Returns
     -------
@@ -182,6 +187,9 @@ def simulate(
     if model == "torsional" and isinstance(stiffness, FourierStiffness):
         raise ValueError("stiffness: the torsional model needs RectangularStiffness (FourierStiffness is elastic only)")
     substeps = default_substeps(pair, stiffness, fs) if substeps is None else _validate.integer("substeps", substeps, 1)
+    threads = _validate.integer("threads", threads, 1)
+    if threads > 1 and model != "elastic":
+        raise ValueError("threads: more than one thread is available for the elastic model only")
 
     timeline = stiffness.timeline(pair, speed_rpm, defects)
     m_e = pair.equivalent_mass
@@ -212,7 +220,8 @@ def simulate(
     if model == "elastic":
         args = (timeline, m_e, c_constant, c_proportional, torques / r1, interval)
         *_, (step, u, v) = _gearcore.integrate_sdof(*args, n_out=n_discard, u=q0, record=False, **integrate)
-        q, velocity, acceleration, k, _ = _gearcore.integrate_sdof(*args, n_out=n_out, step=step, u=u, v=v, **integrate)
+        q, velocity, acceleration, k, _ = _gearcore.integrate_sdof(
+            *args, n_out=n_out, step=step, u=u, v=v, threads=threads, **integrate)
     else:
         j1, j2 = pair.inertia1, pair.inertia2
         assert j1 is not None and j2 is not None

@@ -23,6 +23,8 @@ pub trait Timeline {
     fn segment_stiffness(&self, j: u64) -> f64;
     /// The segment that contains `t >= 0` (half-open convention).
     fn segment_at(&self, t: f64) -> u64;
+    /// A lower bound of the stiffness over all segments, N/m.
+    fn lowest_stiffness(&self) -> f64;
 
     /// k(t) at each time, N/m.
     fn stiffness_at(&self, times: &[f64], out: &mut [f64]) -> Result<()> {
@@ -52,6 +54,9 @@ impl Timeline for ConstantStiffness {
     }
     fn segment_at(&self, _t: f64) -> u64 {
         0
+    }
+    fn lowest_stiffness(&self) -> f64 {
+        self.0
     }
 }
 
@@ -147,6 +152,11 @@ impl Timeline for RectangularMesh {
             j += 1;
         }
         j
+    }
+
+    fn lowest_stiffness(&self) -> f64 {
+        let lowest = |factors: &[f64]| factors.iter().fold(f64::INFINITY, |m, f| m.min(*f));
+        self.k_min.min(self.k_max) * lowest(&self.pinion) * lowest(&self.wheel)
     }
 }
 

@@ -10,6 +10,7 @@ use crate::force::Force;
 use crate::mesh_stiffness::{self as ms, Timeline};
 use crate::newmark::ndof::{self, MeshCoupling, Ndof, NdofOutput, NdofState};
 use crate::newmark::sdof::{self, Damping, Sdof, SdofOutput, SdofState};
+use crate::newmark::parallel::integrate_overlapped;
 use crate::newmark::{Grid, Position, Scheme};
 
 /// RectangularMesh(k_max, k_min, contact_ratio, mesh_period, pinion, wheel)
@@ -114,7 +115,7 @@ type SdofResult<'py> =
 /// `record_stiffness` is false) and the end state (step, u, v), which continues the run bit
 /// for bit.
 #[pyfunction]
-#[pyo3(signature = (stiffness, mass, damping_constant, damping_proportional, force, force_interval, fs, substeps, n_out, step=0, u=0.0, v=0.0, record=true, record_stiffness=true, gamma=0.5, beta=0.25))]
+#[pyo3(signature = (stiffness, mass, damping_constant, damping_proportional, force, force_interval, fs, substeps, n_out, step=0, u=0.0, v=0.0, record=true, record_stiffness=true, gamma=0.5, beta=0.25, threads=1))]
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_sdof<'py>(
     py: Python<'py>,
@@ -134,6 +135,7 @@ pub fn integrate_sdof<'py>(
     record_stiffness: bool,
     gamma: f64,
     beta: f64,
+    threads: usize,
 ) -> PyResult<SdofResult<'py>> {
     let stiffness = StiffnessArg::extract(stiffness)?;
     // Copied: Python may write to its array while the GIL is released.
@@ -153,8 +155,10 @@ pub fn integrate_sdof<'py>(
         };
         let out = SdofOutput { u: uo, v: vo, a: ao, k: ko };
         let state = match &stiffness {
-            StiffnessArg::Rectangular(mesh) => run_sdof(&system, scheme, mesh, &grid, step, u, v, n_out, out)?,
-            StiffnessArg::Constant(k) => run_sdof(&system, scheme, &ms::ConstantStiffness(*k), &grid, step, u, v, n_out, out)?,
+            StiffnessArg::Rectangular(mesh) => run_sdof(&system, scheme, mesh, &grid, step, u, v, n_out, out, threads)?,
+            StiffnessArg::Constant(k) => {
+                run_sdof(&system, scheme, &ms::ConstantStiffness(*k), &grid, step, u, v, n_out, out, threads)?
+            }
             StiffnessArg::Fourier(mesh) => {
                 // A smooth stiffness has no segments; the position only carries the step.
                 let mut state = SdofState { position: Position { step, segment: 0 }, u, v };
@@ -169,7 +173,7 @@ pub fn integrate_sdof<'py>(
 }
 
 #[allow(clippy::too_many_arguments)]
-fn run_sdof<T: Timeline>(
+fn run_sdof<T: Timeline + Sync>(
     system: &Sdof,
     scheme: Scheme,
     timeline: &T,
@@ -179,9 +183,10 @@ fn run_sdof<T: Timeline>(
     v: f64,
     n_out: usize,
     out: SdofOutput,
+    threads: usize,
 ) -> Result<SdofState, GearError> {
     let mut state = SdofState::new(timeline, grid, step, u, v)?;
-    sdof::integrate(system, scheme, timeline, grid, &mut state, n_out, out)?;
+    integrate_overlapped(system, scheme, timeline, grid, &mut state, n_out, out, threads)?;
     Ok(state)
 }
 

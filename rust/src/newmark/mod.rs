@@ -21,6 +21,7 @@
 //! point are taken to lie on it, so the sample there reports the level that starts there.
 
 pub mod ndof;
+pub mod parallel;
 pub mod sdof;
 
 use crate::error::{check_positive, GearError, Result};
