@@ -63,6 +63,13 @@ def newmark_cases(quick: bool) -> list[tuple[str, int, dict[str, Optional[Callab
                 "numba": (lambda a=args: peers.newmark_sdof_numba(*a)) if peers.numba else None,
                 "python": (lambda a=args: peers.newmark_sdof_python(*a)) if n <= 10**5 else None,
             }))
+    for n in sizes[1:]:
+        args = peers.sdof_args(n, fs)
+        cases.append(("SDOF Newmark, healthy, gearcore on 2 threads", n, {
+            "gearcore": lambda n=n: peers.gearcore_sdof(n, fs, threads=2),
+            "gearcore 1 thread": lambda n=n: peers.gearcore_sdof(n, fs),
+            "numba": (lambda a=args: peers.newmark_sdof_numba(*a)) if peers.numba else None,
+        }))
     for n in ([10**4] if quick else [10**4, 10**6]):
         args = peers.torsional_args(n, fs)
         cases.append(("2-DOF torsional Newmark", n, {

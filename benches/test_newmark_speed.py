@@ -42,6 +42,21 @@ def test_sdof_newmark(benchmark, impl, defects, n):
     assert u.shape == v.shape == a.shape == (n,)
 
 
+@pytest.mark.parametrize("n", [10**6, 10**7])
+@pytest.mark.parametrize("impl", ["gearcore 2 threads", "gearcore", pytest.param("numba", marks=needs_numba)])
+def test_sdof_newmark_two_threads(benchmark, impl, n):
+    benchmark.group = f"SDOF Newmark healthy, time-parallel n={n}"
+    if impl.startswith("gearcore"):
+        threads = 2 if impl.endswith("threads") else 1
+        run = lambda: peers.gearcore_sdof(n, FS, threads=threads)  # noqa: E731
+    else:
+        args = peers.sdof_args(n, FS)
+        peers.newmark_sdof_numba(*peers.sdof_args(100, FS))
+        run = lambda: peers.newmark_sdof_numba(*args)  # noqa: E731
+    u, v, a = benchmark.pedantic(run, rounds=3, warmup_rounds=1)
+    assert u.shape == (n,)
+
+
 @pytest.mark.parametrize("n", [10**4, 10**6])
 @pytest.mark.parametrize("impl", ["gearcore", pytest.param("numba", marks=needs_numba), "numpy solve"])
 def test_torsional_newmark(benchmark, impl, n):
