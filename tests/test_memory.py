@@ -1,0 +1,57 @@
+"""Memory of long runs, measured in a fresh interpreter: a run holds little more than the arrays
+it returns, and a decimated run never holds its internal steps."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import gearcore
+
+PROBE = """
+import resource, sys
+import numpy as np
+import gearcore
+from gearcore import _gearcore
+timeline = gearcore.RectangularStiffness().timeline(gearcore.GearPair(), 550.0)
+force = np.array([967.0])
+_gearcore.integrate_sdof(timeline, 0.10745, 0.0, 4.6e-6, force, None, 1e3, 1, 10)  # warm up
+before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+out = _gearcore.integrate_sdof(timeline, 0.10745, 0.0, 4.6e-6, force, None, {fs}, {substeps}, {n_out},
+                               u=967.0 / 6e7, record_stiffness=False)
+after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+returned = sum(a.nbytes for a in out[:4])
+print(after - before, returned)
+"""
+
+
+def peak_growth(fs: float, substeps: int, n_out: int) -> tuple[int, int]:
+    code = PROBE.format(fs=fs, substeps=substeps, n_out=n_out)
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    grown, returned = map(int, run.stdout.split())
+    return grown, returned
+
+
+def test_a_long_run_holds_at_most_1_2_times_the_arrays_it_returns():
+    grown, returned = peak_growth(fs=2e6, substeps=1, n_out=10**7)  # u, v, a of 1e7 steps: 240 MB
+    assert returned == 3 * 8 * 10**7
+    assert grown <= 1.2 * returned, f"peak grew by {grown / 1e6:.0f} MB for {returned / 1e6:.0f} MB returned"
+
+
+def test_a_decimated_run_never_holds_its_internal_steps():
+    grown, returned = peak_growth(fs=20_000.0, substeps=1000, n_out=10**5)  # 1e8 internal steps
+    assert returned == 3 * 8 * 10**5
+    assert grown < 20e6, f"peak grew by {grown / 1e6:.0f} MB"
+
+
+def test_two_threads_agree_with_one_to_1e_12_and_bad_thread_counts_are_named():
+    one = gearcore.simulate(duration=0.5, substeps=50)
+    two = gearcore.simulate(duration=0.5, substeps=50, threads=2)
+    assert np.abs(two.q - one.q).max() <= 1e-12 * np.abs(one.q).max()
+    with pytest.raises(ValueError, match="threads"):
+        gearcore.simulate(duration=0.01, threads=0)
+    with pytest.raises(ValueError, match="threads"):
+        gearcore.simulate(duration=0.01, model="torsional", threads=2)
