@@ -10,6 +10,8 @@
 //!   degree of freedom (the elastic mode, as an affine map per stiffness level) and for N
 //!   (faer Cholesky factors per level);
 //! * [`force`]: constant or sampled loads;
+//! * [`spectral`]: power spectrum, zoom spectrum, power / real / complex cepstra and cepstral
+//!   editing (RustFFT and realfft, plans cached per length);
 //! * [`error`]: the one error type.
 //!
 //! Units are SI throughout: s, m, kg, N, N/m, N s/m.
@@ -38,6 +40,7 @@ pub mod error;
 pub mod force;
 pub mod mesh_stiffness;
 pub mod newmark;
+pub mod spectral;
 
 #[cfg(feature = "python")]
 mod bindings;
