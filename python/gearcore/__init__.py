@@ -9,10 +9,21 @@ implicit Newmark. Units are SI: s, m, kg, N, N m, rad; speeds in rpm.
 """
 
 from ._gearcore import SolverError
+from .cepstrum import cepstral_edit, complex_cepstrum, inverse_complex_cepstrum, lifter, power_cepstrum, real_cepstrum
 from .defects import DistributedDefect, LocalizedDefect, tooth_factors
 from .gear import GearPair
 from .integration import newmark
+from .readings import (
+    GearFrequencies,
+    PeakReading,
+    gear_frequencies,
+    order_axis,
+    rahmonic_amplitudes,
+    sideband_amplitudes,
+    strongest_period,
+)
 from .simulate import SimulationResult, default_substeps, simulate
+from .spectrum import power_spectrum, zoom_spectrum
 from .stiffness import FourierStiffness, RectangularStiffness, mesh_stiffness
 
 __version__ = "0.1.0"
@@ -20,14 +31,29 @@ __version__ = "0.1.0"
 __all__ = [
     "DistributedDefect",
     "FourierStiffness",
+    "GearFrequencies",
     "GearPair",
     "LocalizedDefect",
+    "PeakReading",
     "RectangularStiffness",
     "SimulationResult",
     "SolverError",
+    "cepstral_edit",
+    "complex_cepstrum",
     "default_substeps",
+    "gear_frequencies",
+    "inverse_complex_cepstrum",
+    "lifter",
     "mesh_stiffness",
     "newmark",
+    "order_axis",
+    "power_cepstrum",
+    "power_spectrum",
+    "rahmonic_amplitudes",
+    "real_cepstrum",
+    "sideband_amplitudes",
     "simulate",
+    "strongest_period",
     "tooth_factors",
+    "zoom_spectrum",
 ]

@@ -5,6 +5,7 @@
 //! `GearError` becomes one Python exception per kind (see [`to_py_err`]).
 
 mod dynamics;
+mod spectral;
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
@@ -40,6 +41,8 @@ pub(crate) fn detached<T: Send>(py: Python<'_>, work: impl FnOnce() -> Result<T,
 mod _gearcore {
     #[pymodule_export]
     use super::dynamics::{integrate_ndof, integrate_sdof, FourierMesh, RectangularMesh};
+    #[pymodule_export]
+    use super::spectral::{cepstral_edit, complex_cepstrum, inverse_complex_cepstrum, lifter, periodogram, power_cepstrum, real_cepstrum, zoom_fft};
     #[pymodule_export]
     use super::SolverError;
 }
