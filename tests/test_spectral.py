@@ -1,0 +1,277 @@
+"""Spectra and cepstra against independent references: scipy.signal, numpy FFT formulas,
+closed forms, and round trips."""
+
+import doctest
+
+import numpy as np
+import pytest
+import scipy.fft as sfft
+import scipy.signal as ss
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import gearcore
+import gearcore.cepstrum
+import gearcore.readings
+import gearcore.spectrum
+
+
+def rel_err(a, b):
+    """Largest difference relative to the largest reference value (bins near zero included)."""
+    return np.max(np.abs(np.asarray(a) - np.asarray(b))) / np.max(np.abs(b))
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(20261214)
+
+
+@pytest.mark.parametrize("window", ["hann", "boxcar", "hamming", "blackman", "flattop", ("kaiser", 8.6)])
+@pytest.mark.parametrize("detrend", ["constant", "linear", False])
+@pytest.mark.parametrize("scaling", ["density", "spectrum"])
+@pytest.mark.parametrize("n, nfft", [(1000, None), (999, None), (257, 512), (1000, 601), (1, None)])
+def test_power_spectrum_matches_scipy_periodogram(rng, window, detrend, scaling, n, nfft):
+    x = rng.normal(size=n) + 0.3 * np.arange(n) / n + 2.0
+    f, S = gearcore.power_spectrum(x, fs=123.0, window=window, detrend=detrend, scaling=scaling, nfft=nfft)
+    f_ref, S_ref = ss.periodogram(x, fs=123.0, window=window, detrend=detrend, scaling=scaling, nfft=nfft)
+    np.testing.assert_array_equal(f, f_ref)
+    # One sample with its trend removed is zero in both, up to scipy's rounding (1e-33).
+    scale = max(np.max(np.abs(S_ref)), 1e-20)
+    assert np.max(np.abs(S - S_ref)) <= 1e-10 * scale
+
+
+def test_power_spectrum_along_any_axis_of_nd_arrays(rng):
+    x = rng.normal(size=(3, 400, 2))
+    for axis in (0, 1, -1, -2):
+        f, S = gearcore.power_spectrum(x, fs=2.0, window="hann", axis=axis)
+        f_ref, S_ref = ss.periodogram(x, fs=2.0, window="hann", axis=axis)
+        assert S.shape == S_ref.shape
+        assert rel_err(S, S_ref) < 1e-10
+
+
+def test_power_spectrum_takes_window_weights_and_integer_input(rng):
+    x = rng.integers(-5, 5, size=300)
+    w = rng.uniform(0.5, 1.0, size=300)
+    _, S = gearcore.power_spectrum(x, window=w)
+    _, S_ref = ss.periodogram(x.astype(float), window=w)
+    assert rel_err(S, S_ref) < 1e-10
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    n=st.integers(1, 300),
+    extra=st.integers(-100, 100),
+    window=st.sampled_from(["hann", "boxcar", "flattop"]),
+    detrend=st.sampled_from(["constant", "linear", False]),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_power_spectrum_matches_scipy_for_any_length(n, extra, window, detrend, seed):
+    x = np.random.default_rng(seed).normal(size=n) + 1.0
+    nfft = max(1, n + extra)
+    _, S = gearcore.power_spectrum(x, window=window, detrend=detrend, nfft=nfft)
+    _, S_ref = ss.periodogram(x, window=window, detrend=detrend, nfft=nfft)
+    scale = max(np.max(np.abs(S_ref)), 1e-20)  # n = 1 detrended: zero, or scipy's 1e-31 residue
+    assert np.max(np.abs(S - S_ref)) <= 1e-10 * scale
+
+
+@pytest.mark.parametrize("n, m, endpoint", [(4000, 501, True), (4000, 500, False), (997, 2000, False), (1, 3, False)])
+def test_zoom_spectrum_matches_scipy_zoom_fft(rng, n, m, endpoint):
+    x = rng.normal(size=(2, n))
+    f, Z = gearcore.zoom_spectrum(x, 20_000.0, 176.0, 226.0, m, endpoint=endpoint)
+    Z_ref = ss.zoom_fft(x, [176.0, 226.0], m=m, fs=20_000.0, endpoint=endpoint)
+    np.testing.assert_allclose(f, np.linspace(176.0, 226.0, m, endpoint=endpoint), rtol=1e-15)
+    assert Z.dtype == np.complex128 and Z.shape == Z_ref.shape
+    assert rel_err(Z, Z_ref) < 1e-10
+
+
+def test_zoom_spectrum_equals_the_dft_on_its_bins(rng):
+    # On the FFT's own grid the zoom is the FFT.
+    x = rng.normal(size=1000)
+    f, Z = gearcore.zoom_spectrum(x, 1000.0, 100.0, 200.0, 100)
+    assert rel_err(Z, np.fft.fft(x)[100:200]) < 1e-11
+
+
+def test_power_cepstrum_is_the_fft_formula_with_the_dc_bin_excluded(rng):
+    x = rng.normal(size=(2, 4097)) + 5.0
+    fs = 512.0
+    tau, c = gearcore.power_cepstrum(x, fs=fs)
+    centred = x - x.mean(axis=-1, keepdims=True)
+    log_s = np.log(np.abs(sfft.rfft(centred)) ** 2 / (fs * x.shape[-1]))  # two-sided density
+    log_s[:, 0] = log_s[:, 1]
+    np.testing.assert_array_equal(tau, np.arange(4097) / fs)
+    assert rel_err(c, sfft.irfft(log_s, 4097)) < 1e-12
+    # Left in, the rounding-noise DC bin would shift every coefficient by the same amount.
+    raw = sfft.irfft(np.log(np.abs(sfft.rfft(centred)) ** 2 / (fs * 4097)), 4097)
+    shift = (raw - c)[:, 1:]
+    assert np.ptp(shift, axis=1).max() < 1e-12 and np.abs(shift).min() > 1e-4
+
+
+def test_power_cepstrum_window_scaling_and_detrend(rng):
+    x = rng.normal(size=2000) + np.linspace(0.0, 3.0, 2000)
+    w = ss.get_window("hann", 2000)
+    tau, c = gearcore.power_cepstrum(x, fs=10.0, window="hann", detrend="linear", scaling="spectrum")
+    line = ss.detrend(x, type="linear")
+    log_s = np.log(np.abs(np.fft.rfft(line * w)) ** 2 / w.sum() ** 2)
+    log_s[0] = log_s[1]
+    assert rel_err(c, np.fft.irfft(log_s, 2000)) < 1e-10
+    # The scaling is a constant factor of S: only c[0] moves, by its logarithm.
+    _, c_density = gearcore.power_cepstrum(x, fs=10.0, window="hann", detrend="linear")
+    np.testing.assert_allclose(c_density[1:], c[1:], rtol=0, atol=1e-13)
+    assert c_density[0] - c[0] == pytest.approx(np.log(w.sum() ** 2 / (10.0 * (w**2).sum())), abs=1e-12)
+
+
+def test_power_cepstrum_floor_is_documented_and_settable():
+    # A sine on a bin: every other bin is rounding noise, or exactly zero.
+    x = np.sin(2 * np.pi * 8 * np.arange(64) / 64)
+    for floor in (1e-16, 1e-6):
+        _, c = gearcore.power_cepstrum(x, detrend=False, scaling="spectrum", floor=floor)
+        s = np.abs(np.fft.rfft(x)) ** 2 / 64**2
+        expected = np.fft.irfft(np.log(np.maximum(s, floor * s.max())), 64)
+        assert rel_err(c, expected) < 1e-12
+    assert np.all(np.isfinite(c))
+
+
+def test_single_echo_gives_the_analytic_cepstra():
+    # x = delta_0 + a delta_N: ln(1 + a z^-N) = sum_m (-1)^(m+1) a^m / m z^-mN.
+    n, lag, a = 4096, 40, 0.6
+    x = np.zeros(n)
+    x[0], x[lag] = 1.0, a
+    coeff = {m: -((-a) ** m) / m for m in range(1, 300)}  # a^m / m < 1e-60 beyond
+    causal, even = np.zeros(n), np.zeros(n)
+    for m, value in coeff.items():  # the DFT aliases quefrencies modulo n
+        causal[m * lag % n] += value
+        even[m * lag % n] += value
+        even[-m * lag % n] += value
+    _, c_power = gearcore.power_cepstrum(x, detrend=False, scaling="spectrum")
+    c_real = gearcore.real_cepstrum(x)
+    c_complex, nd = gearcore.complex_cepstrum(x)
+    assert nd == 0
+    np.testing.assert_allclose(c_power[1:], even[1:], rtol=0, atol=1e-13)
+    np.testing.assert_allclose(c_real[1:], even[1:] / 2, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(c_complex[1:], causal[1:], rtol=0, atol=1e-13)  # minimum phase
+    # The spectrum scaling 1 / n^2 moves c[0] only, by its logarithm.
+    assert c_power[0] == pytest.approx(-2 * np.log(n), abs=1e-12)
+    assert abs(c_real[0]) < 1e-13 and abs(c_complex[0]) < 1e-13
+    assert abs(c_power[lag] - a) < 1e-13 and abs(c_power[2 * lag] + a**2 / 2) < 1e-13
+
+
+def test_real_cepstrum_matches_the_matlab_formula(rng):
+    x = rng.normal(size=(3, 500))
+    for n in (None, 500, 777, 300):
+        c = gearcore.real_cepstrum(x, n=n)
+        ref = np.real(np.fft.ifft(np.log(np.abs(np.fft.fft(x, n=n))), axis=-1))
+        assert rel_err(c, ref) < 1e-12
+
+
+def matlab_cceps(x):
+    """MATLAB's cceps, transcribed: valid reference for even lengths and positive sums."""
+    n = len(x)
+    h = np.fft.fft(x)
+    phase = np.unwrap(np.angle(h))
+    half = (n + 1) // 2
+    nd = int(np.round(phase[half] / np.pi))
+    phase = phase - np.pi * nd * np.arange(n) / half
+    return np.real(np.fft.ifft(np.log(np.abs(h)) + 1j * phase)), nd
+
+
+@pytest.mark.parametrize("n", [2, 16, 100, 1024])
+def test_complex_cepstrum_agrees_with_matlab_for_even_lengths(rng, n):
+    for _ in range(5):
+        x = rng.normal(size=n)
+        x *= np.sign(x.sum())
+        c, nd = gearcore.complex_cepstrum(x)
+        c_ref, nd_ref = matlab_cceps(x)
+        assert nd == nd_ref
+        np.testing.assert_allclose(c, c_ref, rtol=0, atol=1e-11 * np.abs(c_ref).max())
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 7, 64, 101, 1000, 65_537])
+def test_complex_cepstrum_round_trip(rng, n):
+    x = rng.normal(size=n) + 0.2
+    c, nd = gearcore.complex_cepstrum(x)
+    back = gearcore.inverse_complex_cepstrum(c, nd)
+    sign = -1.0 if x.sum() < 0 else 1.0  # a negative sum gives the cepstrum of -x (documented)
+    np.testing.assert_allclose(back, sign * x, rtol=0, atol=1e-10 * np.abs(x).max())
+
+
+def test_complex_cepstrum_of_several_signals_and_a_delayed_pulse():
+    x = np.zeros((2, 3, 50))
+    x[..., 7] = 3.0
+    c, nd = gearcore.complex_cepstrum(x, n=64)
+    assert nd.shape == (2, 3) and np.all(nd == -7)
+    np.testing.assert_allclose(c[..., 0], np.log(3.0), atol=1e-14)
+    np.testing.assert_allclose(c[..., 1:], 0.0, atol=1e-14)
+    np.testing.assert_allclose(gearcore.inverse_complex_cepstrum(c, nd)[..., :50], x, atol=1e-13)
+
+
+def test_lifter_removes_a_family_on_both_halves():
+    fs, n = 100.0, 1000
+    tau = np.arange(n) / fs
+    c = np.ones((2, n))
+    edited = gearcore.lifter(tau, c, [(0.5, 3, 0.021)])
+    removed = np.flatnonzero(edited[0] == 0.0)
+    expected = np.concatenate([[k * 50 - 1, k * 50, k * 50 + 1] for k in (1, 2, 3)])
+    np.testing.assert_array_equal(removed, np.sort(np.r_[expected, n - expected]))
+    np.testing.assert_array_equal(edited[1], edited[0])
+    assert np.all(c == 1.0)  # the input is not modified
+    short = gearcore.lifter(tau, c[0], keep_below=1.0)
+    assert np.all(short[1:101] == 1.0) and np.all(short[101:900] == 0.0) and np.all(short[900:] == 1.0)
+
+
+def test_cepstral_edit_separates_two_shaft_families(rng):
+    # Two impulse trains (periods 0.2 s and 0.053 s, whose first multiples stay apart) in
+    # noise: removing the 0.2 s family leaves the 0.053 s family intact.
+    fs, n = 1000.0, 20_000
+    x = rng.normal(0.0, 0.05, n)
+    x[::200] += 1.0
+    x[::53] += 0.7
+    tau, c = gearcore.power_cepstrum(x, fs)
+    edited = gearcore.cepstral_edit(x, fs, [(0.2, 40, 0.004)])
+    _, c_edit = gearcore.power_cepstrum(edited, fs)
+
+    def family(c, period, count):
+        return gearcore.rahmonic_amplitudes(tau, c, period, count, tolerance=0.001).value
+
+    slow_before, slow_after = family(c, 0.2, 5), family(c_edit, 0.2, 5)
+    fast_before, fast_after = family(c, 0.053, 3), family(c_edit, 0.053, 3)
+    assert np.all(slow_before > 0.04)
+    assert np.all(np.abs(slow_after) < 0.05 * slow_before)
+    np.testing.assert_allclose(fast_after, fast_before, rtol=0.02)
+    # Nothing removed: the signal itself.
+    np.testing.assert_allclose(gearcore.cepstral_edit(x, fs), x, rtol=0, atol=1e-12)
+
+
+def test_gear_frequencies_of_the_paper():
+    g = gearcore.gear_frequencies(gearcore.GearPair(), 550.0)
+    assert (g.f1, g.f2) == pytest.approx((550 / 60, 550 / 120))
+    assert g.fe == pytest.approx(201.6667, rel=1e-6)
+    assert g.hunting == pytest.approx(g.fe / 44)  # lcm(22, 44) = 44 meshes
+    assert g.periods == pytest.approx((0.10909, 0.21818, 4.9587e-3), rel=1e-4)
+    assert gearcore.gear_frequencies(gearcore.GearPair(z1=21, z2=40), 600.0).hunting == pytest.approx(210.0 / 840)
+
+
+def test_sideband_and_rahmonic_readings_search_around_the_expected_place():
+    f = np.arange(0.0, 400.0, 0.25)
+    S = np.zeros((2, f.size))
+    S[0, np.searchsorted(f, [183.25, 192.5, 201.75, 211.0])] = [1.0, 2.0, 3.0, 4.0]
+    S[1] = 2 * S[0]
+    r = gearcore.sideband_amplitudes(f, S, 201.667, 9.1667, [-2, -1, 0, 1], tolerance=0.5)
+    np.testing.assert_allclose(r.expected, 201.667 + 9.1667 * np.array([-2, -1, 0, 1]))
+    np.testing.assert_array_equal(r.value, [[1, 2, 3, 4], [2, 4, 6, 8]])
+    np.testing.assert_array_equal(r.position[0], [183.25, 192.5, 201.75, 211.0])
+    # A slipping shaft: the k-th rahmonic is k times as far from k T as the first.
+    tau = np.arange(2000) / 1000.0
+    c = np.zeros(2000)
+    c[[101, 202, 303]] = [0.3, 0.2, 0.1]
+    r = gearcore.rahmonic_amplitudes(tau, c, 0.1, 3)
+    np.testing.assert_array_equal(r.value, [0.3, 0.2, 0.1])
+    np.testing.assert_allclose(r.position, [0.101, 0.202, 0.303])
+    assert gearcore.strongest_period(tau, c, 0.05, 0.15) == pytest.approx(0.101)
+    np.testing.assert_allclose(gearcore.order_axis([0.0, 64.5, 129.0], 2.015625), [0.0, 32.0, 64.0])
+
+
+@pytest.mark.parametrize("module", [gearcore.spectrum, gearcore.cepstrum, gearcore.readings])
+def test_docstring_examples(module):
+    names = {name: getattr(gearcore, name) for name in gearcore.__all__}
+    result = doctest.testmod(module, extraglobs={"np": np, **names}, optionflags=doctest.NORMALIZE_WHITESPACE)
+    assert result.attempted > 0 and result.failed == 0
