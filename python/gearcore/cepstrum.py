@@ -102,7 +102,9 @@ def power_cepstrum(
         raise ValueError(f"x: expected at least 2 samples with detrend={detrend!r}, got {signals.n}")
     weights = _signals.window(window, signals.n)
     values = _gearcore.power_cepstrum(signals.data, fs, weights, trend, scaling, _signals.floor(floor))
-    return np.arange(signals.n) / fs, signals.restore(values)
+    tau = np.arange(signals.n, dtype=np.float64)
+    tau /= fs  # in place: one n-sized array, not two
+    return tau, signals.restore(values)
 
 
 def real_cepstrum(x: Any, n: Optional[int] = None, axis: int = -1, *, floor: float = AMPLITUDE_FLOOR) -> np.ndarray:

@@ -4,11 +4,11 @@
 //! work buffer anyway. Results move into numpy without a copy.
 
 use numpy::ndarray::Array2;
-use numpy::{Complex64, IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{Complex64, IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
-use super::detached;
-use crate::error::{try_zeros, GearError};
+use super::{detached, to_py_err};
+use crate::error::GearError;
 use crate::spectral::cepstrum::{self, Band, PowerCepstrumOptions};
 use crate::spectral::spectrum::{one_sided_bins, periodogram as periodogram_kernel, PeriodogramOptions};
 use crate::spectral::zoom::{zoom_fft as zoom_kernel, ZoomOptions};
@@ -35,8 +35,11 @@ fn scaling_from(name: &str) -> Result<Scaling, GearError> {
 fn signals(x: &PyReadonlyArray2<'_, f64>) -> PyResult<(Vec<f64>, usize, usize)> {
     let (rows, n) = (x.shape()[0], x.shape()[1]);
     let slice = x.as_slice()?;
-    let mut owned = try_zeros(slice.len()).map_err(super::to_py_err)?;
-    owned.copy_from_slice(slice);
+    let mut owned = Vec::new();
+    owned
+        .try_reserve_exact(slice.len())
+        .map_err(|_| to_py_err(GearError::OutOfMemory { bytes: slice.len() as u128 * 8 }))?;
+    owned.extend_from_slice(slice); // one pass: no zero fill before the copy
     Ok((owned, rows, n))
 }
 
@@ -87,7 +90,7 @@ pub fn periodogram<'py>(
 ///
 /// Power cepstra IDFT{ln S} of the rows of `x` (S the two-sided periodogram).
 ///
-/// >>> power_cepstrum(np.array([[1.0, 0.0, 0.5, 0.0]]), 1.0, None, "none", "spectrum", 1e-12).shape
+/// >>> power_cepstrum(np.array([[1.0, 0.0, 0.5, 0.0]]), 1.0, None, "none", "spectrum", 1e-16).shape
 /// (1, 4)
 #[pyfunction]
 #[pyo3(signature = (x, fs, window, detrend, scaling, floor))]
@@ -100,20 +103,27 @@ pub fn power_cepstrum<'py>(
     scaling: &str,
     floor: f64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let (x, rows, n) = signals(&x)?;
+    let (rows, n) = (x.shape()[0], x.shape()[1]);
     let window = window_values(&window)?;
-    let (detrend, scaling) = (detrend.to_owned(), scaling.to_owned());
-    let out = detached(py, move || {
-        let options = PowerCepstrumOptions {
-            fs,
-            window: window.as_deref(),
-            detrend: detrend_from(&detrend)?,
-            scaling: scaling_from(&scaling)?,
-            floor,
-        };
-        shaped(rows, n, cepstrum::power_cepstrum_owned(x, n, &options)?)
-    })?;
-    Ok(out.into_pyarray(py))
+    let detrend = detrend_from(detrend).map_err(to_py_err)?;
+    let scaling = scaling_from(scaling).map_err(to_py_err)?;
+    // The result and the work spectrum come from numpy's allocator (huge pages for large
+    // arrays); the signals are copied into the result while the GIL is held, then transformed
+    // in place without it. Nothing else refers to these two new arrays meanwhile.
+    let out = PyArray2::<f64>::zeros(py, [rows, n], false);
+    let work = PyArray1::<Complex64>::zeros(py, n / 2 + 1, false);
+    {
+        let mut out_rw = out.readwrite();
+        let mut work_rw = work.readwrite();
+        let signals = out_rw.as_slice_mut()?;
+        signals.copy_from_slice(x.as_slice()?);
+        let spectrum = work_rw.as_slice_mut()?;
+        detached(py, move || {
+            let options = PowerCepstrumOptions { fs, window: window.as_deref(), detrend, scaling, floor };
+            cepstrum::power_cepstrum_in_place(signals, n, &options, spectrum)
+        })?;
+    }
+    Ok(out)
 }
 
 /// real_cepstrum(x, nfft, floor) -> (rows, nfft)

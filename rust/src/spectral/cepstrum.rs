@@ -87,30 +87,36 @@ fn floor_level(peak: f64, floor: f64) -> Result<f64> {
 /// Power cepstra of `x.len() / n` signals of `n` samples: `rows * n` values, quefrency `j / fs`.
 pub fn power_cepstrum(x: &[f64], n: usize, options: &PowerCepstrumOptions) -> Result<Vec<f64>> {
     check_batch(x, n, 1)?;
-    let mut signals = try_zeros(x.len())?;
-    signals.copy_from_slice(x);
-    power_cepstrum_owned(signals, n, options)
+    let mut out = try_zeros(x.len())?;
+    out.copy_from_slice(x);
+    let mut spectrum = try_complex_zeros(n / 2 + 1)?;
+    power_cepstrum_in_place(&mut out, n, options, &mut spectrum)?;
+    Ok(out)
 }
 
-/// [`power_cepstrum`] computed in the signals' own buffer, which becomes the result: the one
-/// copy of the input that the caller makes is the only n-sized allocation per signal.
-pub fn power_cepstrum_owned(mut x: Vec<f64>, n: usize, options: &PowerCepstrumOptions) -> Result<Vec<f64>> {
+/// [`power_cepstrum`] in the signals' own buffer, with a work buffer of `n / 2 + 1` bins: the
+/// caller chooses the memory (the Python binding takes both from numpy, whose allocator asks
+/// for transparent huge pages; at 2^24 points the page faults of fresh 4 KiB pages cost a
+/// quarter of the transforms' time).
+pub fn power_cepstrum_in_place(x: &mut [f64], n: usize, options: &PowerCepstrumOptions, spectrum: &mut [Complex64]) -> Result<()> {
     // With the mean removed the DC bin takes its neighbour's value, so there must be one.
     let min_len = if options.detrend == Detrend::None { 1 } else { 2 };
-    check_batch(&x, n, min_len)?;
+    check_batch(x, n, min_len)?;
     check_positive("fs", options.fs)?;
     check_window(options.window, n)?;
     check_floor(options.floor)?;
+    if spectrum.len() != n / 2 + 1 {
+        return Err(GearError::invalid("spectrum", format!("a work buffer of {} bins, got {}", n / 2 + 1, spectrum.len())));
+    }
     let ln_scale = scale_factor(options.scaling, options.window, n, options.fs)?.ln();
     let forward = plans::real_forward(n)?;
     let inverse = plans::real_inverse(n)?;
-    let mut spectrum = try_complex_zeros(n / 2 + 1)?;
     let mut scratch = Vec::new();
     let skip_dc = options.detrend != Detrend::None;
     let norm = 1.0 / n as f64;
     for row in x.chunks_exact_mut(n) {
         prepare(row, options.detrend, options.window);
-        plans::rfft(forward.as_ref(), row, &mut spectrum, &mut scratch)?;
+        plans::rfft(forward.as_ref(), row, spectrum, &mut scratch)?;
         let first = usize::from(skip_dc);
         let peak = spectrum[first..].iter().map(|z| z.norm_sqr()).fold(0.0, f64::max);
         let level = floor_level(peak, options.floor)?;
@@ -120,10 +126,10 @@ pub fn power_cepstrum_owned(mut x: Vec<f64>, n: usize, options: &PowerCepstrumOp
         if skip_dc {
             spectrum[0] = spectrum[1];
         }
-        plans::irfft(inverse.as_ref(), &mut spectrum, row, &mut scratch)?;
+        plans::irfft(inverse.as_ref(), spectrum, row, &mut scratch)?;
         row.iter_mut().for_each(|v| *v *= norm);
     }
-    Ok(x)
+    Ok(())
 }
 
 /// Copy a signal into a transform buffer of `buffer.len()` points: truncated or zero-padded,
