@@ -49,6 +49,20 @@ def test_power_spectrum_along_any_axis_of_nd_arrays(rng):
         assert rel_err(S, S_ref) < 1e-10
 
 
+def test_large_prime_lengths(rng):
+    n = 100_003  # prime: RustFFT's Rader / Bluestein paths
+    x = rng.normal(size=n)
+    _, S = gearcore.power_spectrum(x, fs=3.0, window="hann")
+    _, S_ref = ss.periodogram(x, fs=3.0, window="hann")
+    assert rel_err(S, S_ref) < 1e-10
+    _, c = gearcore.power_cepstrum(x)
+    log_s = np.log(np.abs(np.fft.rfft(x - x.mean())) ** 2 / n)
+    log_s[0] = log_s[1]
+    assert rel_err(c, np.fft.irfft(log_s, n)) < 1e-10
+    _, Z = gearcore.zoom_spectrum(x, 3.0, 0.1, 0.2, 333)
+    assert rel_err(Z, ss.zoom_fft(x, [0.1, 0.2], m=333, fs=3.0)) < 1e-10
+
+
 def test_power_spectrum_takes_window_weights_and_integer_input(rng):
     x = rng.integers(-5, 5, size=300)
     w = rng.uniform(0.5, 1.0, size=300)

@@ -70,6 +70,8 @@ CASES = [
     (lambda: gearcore.lifter(TAU, X, [(0.1, 0, 0.01)]), ValueError, "count"),
     (lambda: gearcore.lifter(TAU, X, [(0.1, 3, -0.01)]), ValueError, "width"),
     (lambda: gearcore.lifter(TAU, X, [(0.1, 3)]), TypeError, "remove"),
+    (lambda: gearcore.lifter(TAU, X, [(0.001, 3, 0.0)]), ValueError, "period"),  # below the step
+    (lambda: gearcore.lifter(TAU, X, [(0.1, 10**18, 0.2)]), ValueError, "width"),  # wider than the period
     (lambda: gearcore.lifter(TAU[:100], X), ValueError, "tau"),
     (lambda: gearcore.lifter(TAU + 1.0, X), ValueError, "tau"),
     (lambda: gearcore.lifter(TAU[::-1], X), ValueError, "tau"),
@@ -109,3 +111,9 @@ def test_input_is_not_modified_and_odd_layouts_work():
     _, s = gearcore.power_spectrum(x[::2, 1])  # a strided view
     _, s_ref = gearcore.power_spectrum(np.ascontiguousarray(x[::2, 1]))
     np.testing.assert_array_equal(s, s_ref)
+
+
+def test_lifter_with_a_huge_count_stops_at_the_end_of_the_cepstrum():
+    edited = gearcore.lifter(TAU, np.ones(256), [(0.1, 10**18, 0.0)])
+    removed = np.flatnonzero(edited == 0.0)
+    np.testing.assert_array_equal(removed[removed <= 128], np.arange(10, 129, 10))

@@ -36,12 +36,12 @@ class Signals:
     """Signals laid out for a kernel: ``data`` is (rows, n); ``lead`` the other axes' shape."""
 
     data: np.ndarray
-    lead: tuple
+    lead: tuple[int, ...]
     axis: int
 
     @property
     def n(self) -> int:
-        return self.data.shape[1]
+        return int(self.data.shape[1])
 
     def restore(self, values: np.ndarray) -> np.ndarray:
         """A (rows, m) result in the caller's layout, the analysis axis where it was."""
@@ -66,9 +66,10 @@ def signals(name: str, x: Any, axis: Any) -> Signals:
         raise ValueError(f"{name}: expected an array of samples, got a scalar")
     if isinstance(axis, bool) or not isinstance(axis, numbers.Integral):
         raise TypeError(f"axis: expected an integer, got {type(axis).__name__}")
+    axis = int(axis)
     if not -array.ndim <= axis < array.ndim:
         raise ValueError(f"axis: expected an axis of an array of {array.ndim} dimension(s), got {axis}")
-    axis = int(axis) % array.ndim
+    axis %= array.ndim
     if array.shape[axis] == 0:
         raise ValueError(f"{name}: expected at least one sample along axis {axis}, got shape {array.shape}")
     if array.size == 0:
@@ -95,10 +96,11 @@ def window(value: WindowSpec, n: int) -> Optional[np.ndarray]:
             if n == 1:
                 return np.ones(1)  # scipy's convention for a one-sample window
             phase = 2.0 * np.pi * np.arange(n) / n
-            return sum((-1) ** j * a * np.cos(j * phase) for j, a in enumerate(_COSINE_WINDOWS[name]))
+            terms = [(-1) ** j * a * np.cos(j * phase) for j, a in enumerate(_COSINE_WINDOWS[name])]
+            return np.sum(terms, axis=0)
         if name == "kaiser" and len(params) == 1:
             beta = _validate.non_negative("window", params[0])
-            return np.ones(1) if n == 1 else np.kaiser(n + 1, beta)[:-1]
+            return np.ones(1) if n == 1 else np.asarray(np.kaiser(n + 1, beta)[:-1], dtype=np.float64)
         raise ValueError(
             f"window: expected one of {', '.join(map(repr, WINDOW_NAMES[:-1]))}, ('kaiser', beta) or an array "
             f"of {n} weights, got {value!r}"
@@ -122,7 +124,7 @@ def floor(value: Any) -> float:
     value = _validate.real("floor", value)
     if not 0.0 < value < 1.0:
         raise ValueError(f"floor: expected a fraction of the peak in (0, 1), got {value}")
-    return value
+    return float(value)
 
 
 def length(name: str, value: Any, default: int) -> int:

@@ -93,12 +93,12 @@ class PeakReading:
 
 
 def _axis_values(name: str, values: Any, n: int) -> np.ndarray:
-    values = _validate.float_array(name, values, 1)
-    if values.shape[0] != n:
-        raise ValueError(f"{name}: expected {n} values (one per bin of the data), got {values.shape[0]}")
-    if n > 1 and not np.all(np.diff(values) > 0):
+    array = _validate.float_array(name, values, 1)
+    if array.shape[0] != n:
+        raise ValueError(f"{name}: expected {n} values (one per bin of the data), got {array.shape[0]}")
+    if n > 1 and not np.all(np.diff(array) > 0):
         raise ValueError(f"{name}: expected increasing values")
-    return values
+    return array
 
 
 def _read(where: np.ndarray, data: _signals.Signals, expected: np.ndarray, tolerance: np.ndarray,

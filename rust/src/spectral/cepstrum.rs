@@ -144,10 +144,11 @@ fn load(signal: &[f64], buffer: &mut [f64]) {
 pub fn real_cepstrum(x: &[f64], n: usize, nfft: usize, floor: f64) -> Result<Vec<f64>> {
     let rows = check_batch(x, n, 1)?;
     check_floor(floor)?;
-    let forward = plans::real_forward(nfft)?;
-    let inverse = plans::real_inverse(nfft)?;
+    // Buffers before plans, so that an nfft too large is a MemoryError (see `periodogram`).
     let mut out = try_zeros(total(rows, nfft)?)?;
     let mut spectrum = try_complex_zeros(nfft / 2 + 1)?;
+    let forward = plans::real_forward(nfft)?;
+    let inverse = plans::real_inverse(nfft)?;
     let mut scratch = Vec::new();
     for (signal, row) in x.chunks_exact(n).zip(out.chunks_exact_mut(nfft)) {
         load(signal, row);
@@ -180,13 +181,13 @@ fn wrap_step(d: f64) -> f64 {
 pub fn complex_cepstrum(x: &[f64], n: usize, nfft: usize, floor: f64) -> Result<(Vec<f64>, Vec<i64>)> {
     let rows = check_batch(x, n, 1)?;
     check_floor(floor)?;
-    let forward = plans::real_forward(nfft)?;
-    let inverse = plans::real_inverse(nfft)?;
     let mut out = try_zeros(total(rows, nfft)?)?;
     let mut delays = Vec::with_capacity(rows);
     let bins = nfft / 2 + 1;
     let mut spectrum = try_complex_zeros(bins)?;
     let mut phase = try_zeros(bins)?;
+    let forward = plans::real_forward(nfft)?;
+    let inverse = plans::real_inverse(nfft)?;
     let mut scratch = Vec::new();
     for (signal, row) in x.chunks_exact(n).zip(out.chunks_exact_mut(nfft)) {
         load(signal, row);
@@ -280,6 +281,15 @@ pub fn lifter(c: &mut [f64], n: usize, dt: f64, bands: &[Band], keep_below: Opti
     for band in bands {
         check_positive("period", band.period)?;
         check_non_negative("width", band.width)?;
+        // Both bounds keep the work proportional to the cepstrum's length for any count: a
+        // period below the step cannot be resolved, and notches wider than the period merge
+        // into one band (a short-pass lifter does that).
+        if band.period < dt * (1.0 - 1e-12) {
+            return Err(GearError::invalid("period", format!("a period of at least the quefrency step {dt}, got {}", band.period)));
+        }
+        if band.width > band.period {
+            return Err(GearError::invalid("width", format!("a width of at most the period {}, got {}", band.period, band.width)));
+        }
     }
     if let Some(cut) = keep_below {
         check_non_negative("keep_below", cut)?;

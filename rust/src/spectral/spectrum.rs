@@ -49,10 +49,12 @@ pub fn periodogram(x: &[f64], n: usize, options: &PeriodogramOptions) -> Result<
     check_window(options.window, segment)?;
     let scale = scale_factor(options.scaling, options.window, segment, options.fs)?;
     let bins = one_sided_bins(nfft);
-    let plan = plans::real_forward(nfft)?;
+    // Buffers first: an nfft too large for memory is a MemoryError here, whereas the plan's
+    // twiddle tables are allocated infallibly (an abort).
     let mut out = try_zeros(rows.checked_mul(bins).ok_or(GearError::OutOfMemory { bytes: u128::MAX })?)?;
     let mut buffer = try_zeros(nfft)?;
     let mut spectrum = try_complex_zeros(bins)?;
+    let plan = plans::real_forward(nfft)?;
     let mut scratch: Vec<Complex64> = Vec::new();
     for (signal, row) in x.chunks_exact(n).zip(out.chunks_exact_mut(bins)) {
         buffer[..segment].copy_from_slice(&signal[..segment]);
