@@ -139,6 +139,8 @@ pub fn real_cepstrum<'py>(py: Python<'py>, x: PyReadonlyArray2<'py, f64>, nfft: 
     Ok(out.into_pyarray(py))
 }
 
+type CepstrumAndDelays<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<i64>>);
+
 /// complex_cepstrum(x, nfft, floor) -> ((rows, nfft), (rows,) delays)
 ///
 /// Complex cepstra of the rows of `x` and the circular delays removed (MATLAB cceps).
@@ -151,7 +153,7 @@ pub fn complex_cepstrum<'py>(
     x: PyReadonlyArray2<'py, f64>,
     nfft: usize,
     floor: f64,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<i64>>)> {
+) -> PyResult<CepstrumAndDelays<'py>> {
     let (x, rows, n) = signals(&x)?;
     let (c, nd) = detached(py, move || {
         let (c, nd) = cepstrum::complex_cepstrum(&x, n, nfft, floor)?;

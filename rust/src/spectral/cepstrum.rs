@@ -14,8 +14,9 @@
 //! zero-padded pulse) gives a finite cepstrum; the bins that matter are untouched.
 //!
 //! Power cepstrum and the removed mean (MODEL.md section 5): once the mean is removed (any
-//! detrend), the DC bin of S is rounding noise (ln S_0 near -75 against a median near -22 for
-//! the paper's signal) and would shift every coefficient by (ln S_0 - ln S_1) / n; it takes the
+//! detrend), the DC bin of S is rounding noise (for `gearcore.simulate`'s 2 s record, density
+//! scaling: ln S_0 = -95 against a median of -42) and would shift every coefficient by
+//! (ln S_0 - ln S_1) / n; it takes the
 //! value of its neighbour S_1 instead, so the result does not depend on rounding. The window
 //! multiplies the signal before the transform, which changes every coefficient; the scaling
 //! (density or spectrum, and fs) multiplies S by a constant, which only adds its logarithm to
@@ -27,8 +28,8 @@
 //! MATLAB's `nd = round(phi_{n/2} / pi)`, and the results agree; for odd n MATLAB's rule
 //! removes a phase that is not that of a whole delay, and its round trip is not exact, so the
 //! winding number is used for every n. A signal with a negative sum has the phase pi at DC,
-//! which no real cepstrum can carry: its cepstrum is that of -x (MATLAB's drops the sign the
-//! same way) and the inverse returns -x.
+//! which no real cepstrum can carry: its cepstrum is that of -x and the inverse returns -x
+//! (MATLAB's cceps cannot carry the sign either; its round trip fails on such signals).
 
 use rustfft::num_complex::Complex64;
 

@@ -58,7 +58,7 @@ fn periodogram_matches_a_naive_dft() {
     let mut rng = Rng(0x5eed);
     for n in 1..40usize {
         let x = rng.signal(n);
-        for nfft in [n, n + 3, (n + 1) / 2] {
+        for nfft in [n, n + 3, n.div_ceil(2)] {
             let seg = n.min(nfft);
             let window: Vec<f64> = (0..seg).map(|j| 0.5 - 0.5 * (2.0 * PI * j as f64 / seg as f64).cos() + 0.1).collect();
             for (detrend, scaling) in [(Detrend::None, Scaling::Density), (Detrend::Constant, Scaling::Spectrum)] {
