@@ -117,3 +117,21 @@ def test_lifter_with_a_huge_count_stops_at_the_end_of_the_cepstrum():
     edited = gearcore.lifter(TAU, np.ones(256), [(0.1, 10**18, 0.0)])
     removed = np.flatnonzero(edited == 0.0)
     np.testing.assert_array_equal(removed[removed <= 128], np.arange(10, 129, 10))
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: gearcore.power_spectrum(X, nfft=2**60),
+        lambda: gearcore.real_cepstrum(X, n=2**60),
+        lambda: gearcore.complex_cepstrum(X, n=2**60),
+    ],
+)
+def test_a_transform_too_large_for_memory_is_a_memory_error(call):
+    with pytest.raises(MemoryError):
+        call()
+
+
+def test_a_zoom_too_long_for_exact_chirp_phases_is_refused():
+    with pytest.raises(ValueError, match="^n:"):
+        gearcore.zoom_spectrum(X, 100.0, 10.0, 20.0, 2**27)

@@ -101,7 +101,12 @@ def power_cepstrum(
     if trend != "none" and signals.n < 2:
         raise ValueError(f"x: expected at least 2 samples with detrend={detrend!r}, got {signals.n}")
     weights = _signals.window(window, signals.n)
-    values = _gearcore.power_cepstrum(signals.data, fs, weights, trend, scaling, _signals.floor(floor))
+    floor = _signals.floor(floor)
+    # Allocated here, through numpy: huge pages for large arrays (their page faults are a large
+    # share of the time at 2^24 points), and MemoryError if refused.
+    values = np.empty(signals.data.shape)
+    work = np.empty(signals.n // 2 + 1, dtype=np.complex128)
+    _gearcore.power_cepstrum(signals.data, values, work, fs, weights, trend, scaling, floor)
     tau = np.arange(signals.n, dtype=np.float64)
     tau /= fs  # in place: one n-sized array, not two
     return tau, signals.restore(values)

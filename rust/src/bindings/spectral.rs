@@ -1,10 +1,14 @@
 //! Bindings of the spectral kernels. Signals arrive as C-contiguous `(rows, n)` float64 arrays
 //! (the Python layer moves the analysis axis last); they are copied before the GIL is
 //! released, because Python could write to them meanwhile and because the transforms need a
-//! work buffer anyway. Results move into numpy without a copy.
+//! work buffer anyway. Results move into numpy without a copy, or (power cepstrum) are written
+//! into arrays that the Python layer allocated for them.
 
 use numpy::ndarray::Array2;
-use numpy::{Complex64, IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    Complex64, IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2,
+    PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 
 use super::{detached, to_py_err};
@@ -86,44 +90,44 @@ pub fn periodogram<'py>(
     Ok(out.into_pyarray(py))
 }
 
-/// power_cepstrum(x, fs, window, detrend, scaling, floor) -> (rows, n)
+/// power_cepstrum(x, out, work, fs, window, detrend, scaling, floor) -> None
 ///
-/// Power cepstra IDFT{ln S} of the rows of `x` (S the two-sided periodogram).
+/// Power cepstra IDFT{ln S} of the rows of `x` (S the two-sided periodogram), written into
+/// `out` (the shape of `x`); `work` is a complex array of n // 2 + 1 bins. Both are allocated
+/// by the caller through numpy, whose allocator asks for transparent huge pages and reports a
+/// refused allocation as MemoryError.
 ///
-/// >>> power_cepstrum(np.array([[1.0, 0.0, 0.5, 0.0]]), 1.0, None, "none", "spectrum", 1e-16).shape
-/// (1, 4)
+/// >>> out = np.empty((1, 4)); power_cepstrum(np.array([[1.0, 0.0, 0.5, 0.0]]), out, np.empty(3, complex), 1.0, None, "none", "spectrum", 1e-16)
 #[pyfunction]
-#[pyo3(signature = (x, fs, window, detrend, scaling, floor))]
+#[pyo3(signature = (x, out, work, fs, window, detrend, scaling, floor))]
+#[allow(clippy::too_many_arguments)]
 pub fn power_cepstrum<'py>(
     py: Python<'py>,
     x: PyReadonlyArray2<'py, f64>,
+    mut out: PyReadwriteArray2<'py, f64>,
+    mut work: PyReadwriteArray1<'py, Complex64>,
     fs: f64,
     window: Option<PyReadonlyArray1<'py, f64>>,
     detrend: &str,
     scaling: &str,
     floor: f64,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let (rows, n) = (x.shape()[0], x.shape()[1]);
+) -> PyResult<()> {
+    let n = x.shape()[1];
+    if out.shape() != x.shape() {
+        return Err(to_py_err(GearError::invalid("out", format!("the shape of x, {:?}, got {:?}", x.shape(), out.shape()))));
+    }
     let window = window_values(&window)?;
     let detrend = detrend_from(detrend).map_err(to_py_err)?;
     let scaling = scaling_from(scaling).map_err(to_py_err)?;
-    // The result and the work spectrum come from numpy's allocator (huge pages for large
-    // arrays); the signals are copied into the result while the GIL is held, then transformed
-    // in place without it. Nothing else refers to these two new arrays meanwhile.
-    let out = PyArray2::<f64>::zeros(py, [rows, n], false);
-    let work = PyArray1::<Complex64>::zeros(py, n / 2 + 1, false);
-    {
-        let mut out_rw = out.readwrite();
-        let mut work_rw = work.readwrite();
-        let signals = out_rw.as_slice_mut()?;
-        signals.copy_from_slice(x.as_slice()?);
-        let spectrum = work_rw.as_slice_mut()?;
-        detached(py, move || {
-            let options = PowerCepstrumOptions { fs, window: window.as_deref(), detrend, scaling, floor };
-            cepstrum::power_cepstrum_in_place(signals, n, &options, spectrum)
-        })?;
-    }
-    Ok(out)
+    // The signals are copied into the result while the GIL is held, then transformed in place
+    // without it; the caller's two new arrays are referred to by nothing else meanwhile.
+    let signals = out.as_slice_mut()?;
+    signals.copy_from_slice(x.as_slice()?);
+    let spectrum = work.as_slice_mut()?;
+    detached(py, move || {
+        let options = PowerCepstrumOptions { fs, window: window.as_deref(), detrend, scaling, floor };
+        cepstrum::power_cepstrum_in_place(signals, n, &options, spectrum)
+    })
 }
 
 /// real_cepstrum(x, nfft, floor) -> (rows, nfft)
