@@ -145,6 +145,24 @@ def test_power_cepstrum_floor_is_documented_and_settable():
     assert np.all(np.isfinite(c))
 
 
+@pytest.mark.parametrize("floor", [1e-16, 1e-8])
+def test_pulse_train_rahmonics_are_set_by_the_floor(floor):
+    # Pulses every P = 50 samples in n = 1000: lines every M = 20 bins, all of the same power,
+    # and exact zeros (rounding noise) between them, which the floor raises to floor * max.
+    # ln S is then B + (A - B) comb_M with A - B = -ln(floor), the DC tooth set to B (mean
+    # removed): c_j = (A - B) ([j = 0 mod P] / M - 1 / n) for j != 0.
+    n, period = 1000, 50
+    x = np.zeros(n)
+    x[::period] = 1.0
+    _, c = gearcore.power_cepstrum(x, scaling="spectrum", floor=floor)
+    step = -np.log(floor)
+    expected = np.full(n, -step / n)
+    expected[::period] += step / (n // period)
+    np.testing.assert_allclose(c[1:], expected[1:], rtol=0, atol=1e-12)
+    r = gearcore.rahmonic_amplitudes(np.arange(n), c, period, 9)
+    np.testing.assert_array_equal(r.position, period * np.arange(1, 10))
+
+
 def test_single_echo_gives_the_analytic_cepstra():
     # x = delta_0 + a delta_N: ln(1 + a z^-N) = sum_m (-1)^(m+1) a^m / m z^-mN.
     n, lag, a = 4096, 40, 0.6
