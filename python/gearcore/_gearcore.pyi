@@ -5,7 +5,21 @@ from typing import Optional, Union, final
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["FourierMesh", "RectangularMesh", "SolverError", "integrate_ndof", "integrate_sdof"]
+__all__ = [
+    "FourierMesh",
+    "RectangularMesh",
+    "SolverError",
+    "cepstral_edit",
+    "complex_cepstrum",
+    "integrate_ndof",
+    "integrate_sdof",
+    "inverse_complex_cepstrum",
+    "lifter",
+    "periodogram",
+    "power_cepstrum",
+    "real_cepstrum",
+    "zoom_fft",
+]
 
 _F64 = npt.NDArray[np.float64]
 
@@ -64,3 +78,22 @@ def integrate_ndof(
     gamma: float = 0.5,
     beta: float = 0.25,
 ) -> tuple[_F64, _F64, _F64, _F64, tuple[int, list[float], list[float], list[float]]]: ...
+
+# Spectral kernels (rust/src/bindings/spectral.rs): signals are C-contiguous (rows, n) arrays.
+_C128 = npt.NDArray[np.complex128]
+_I64 = npt.NDArray[np.int64]
+
+def periodogram(
+    x: _F64, fs: float, window: Optional[_F64], detrend: str, scaling: str, nfft: Optional[int]
+) -> _F64: ...
+def power_cepstrum(
+    x: _F64, out: _F64, work: _C128, fs: float, window: Optional[_F64], detrend: str, scaling: str, floor: float
+) -> None: ...
+def real_cepstrum(x: _F64, nfft: int, floor: float) -> _F64: ...
+def complex_cepstrum(x: _F64, nfft: int, floor: float) -> tuple[_F64, _I64]: ...
+def inverse_complex_cepstrum(c: _F64, nd: _I64) -> _F64: ...
+def zoom_fft(x: _F64, fs: float, f_lo: float, f_hi: float, m: int, endpoint: bool) -> _C128: ...
+def lifter(c: _F64, dt: float, bands: list[tuple[float, int, float]], keep_below: Optional[float]) -> _F64: ...
+def cepstral_edit(
+    x: _F64, dt: float, bands: list[tuple[float, int, float]], keep_below: Optional[float], floor: float
+) -> _F64: ...
