@@ -80,6 +80,27 @@ def newmark_cases(quick: bool) -> list[tuple[str, int, dict[str, Optional[Callab
     return cases
 
 
+def cepstrum_cases(quick: bool) -> list[tuple[str, int, dict[str, Optional[Callable[[], object]]]]]:
+    """The power cepstrum against the numpy.fft and scipy.fft compositions users write."""
+    import scipy.fft as sfft
+
+    def composition(fft, x, **workers):
+        return fft.irfft(np.log(np.abs(fft.rfft(x - x.mean(), **workers)) ** 2), len(x), **workers)
+
+    rng = np.random.default_rng(0)
+    sizes = [2**16] if quick else [2**16, 2**20, 2**24, 1_000_003]
+    cases = []
+    for n in sizes:
+        x = rng.normal(size=n)
+        cases.append(("power cepstrum", n, {
+            "gearcore": lambda x=x: gearcore.power_cepstrum(x, scaling="spectrum"),
+            "numpy.fft": lambda x=x: composition(np.fft, x),
+            "scipy.fft workers=1": lambda x=x: composition(sfft, x, workers=1),
+            f"scipy.fft workers={os.cpu_count()}": lambda x=x: composition(sfft, x, workers=-1),
+        }))
+    return cases
+
+
 def matched_accuracy_case(duration: float = 0.1, fs: float = 20_000.0, target: float = 1e-3):
     """The paper's case over `duration`, each method at the cheapest setting whose q is within
     `target` of the static deflection of a very fine run."""
@@ -117,7 +138,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes only")
     args = parser.parse_args()
-    cases = newmark_cases(args.quick)
+    cases = newmark_cases(args.quick) + cepstrum_cases(args.quick)
     matched, notes = matched_accuracy_case()
     cases.append(matched)
     print(f"gearcore {gearcore.__version__} on {cpu_model()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
