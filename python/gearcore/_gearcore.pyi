@@ -56,6 +56,7 @@ def integrate_sdof(
     gamma: float = 0.5,
     beta: float = 0.25,
     threads: int = 1,
+    force_first: int = 0,
 ) -> tuple[_F64, _F64, _F64, _F64, tuple[int, float, float]]: ...
 def integrate_ndof(
     stiffness: Union[RectangularMesh, float],
@@ -77,6 +78,7 @@ def integrate_ndof(
     record_stiffness: bool = True,
     gamma: float = 0.5,
     beta: float = 0.25,
+    force_first: int = 0,
 ) -> tuple[_F64, _F64, _F64, _F64, tuple[int, list[float], list[float], list[float]]]: ...
 
 # Spectral kernels (rust/src/bindings/spectral.rs): signals are C-contiguous (rows, n) arrays.

@@ -94,9 +94,9 @@ impl StiffnessArg {
     }
 }
 
-fn force_from(values: &[f64], interval: Option<f64>, dim: usize) -> Result<Force<'_>, GearError> {
+fn force_from(values: &[f64], interval: Option<f64>, first: u64, dim: usize) -> Result<Force<'_>, GearError> {
     match interval {
-        Some(interval) => Ok(Force::Sampled { interval, values }),
+        Some(interval) => Ok(Force::Sampled { interval, first, values }),
         None if values.len() == dim => Ok(Force::Constant(values)),
         None => Err(GearError::invalid("force", format!("{dim} values for a constant load, or a force_interval"))),
     }
@@ -113,9 +113,10 @@ type SdofResult<'py> =
 /// `fs` Hz, `substeps` internal steps each, from internal step `step` in state (u, v).
 /// Returns (u, v, a, k) at the samples (empty when `record` is false; k empty when
 /// `record_stiffness` is false) and the end state (step, u, v), which continues the run bit
-/// for bit.
+/// for bit A sampled `force` may be the window of the samples that
+/// the call covers, starting with sample index `force_first`.
 #[pyfunction]
-#[pyo3(signature = (stiffness, mass, damping_constant, damping_proportional, force, force_interval, fs, substeps, n_out, step=0, u=0.0, v=0.0, record=true, record_stiffness=true, gamma=0.5, beta=0.25, threads=1))]
+#[pyo3(signature = (stiffness, mass, damping_constant, damping_proportional, force, force_interval, fs, substeps, n_out, step=0, u=0.0, v=0.0, record=true, record_stiffness=true, gamma=0.5, beta=0.25, threads=1, force_first=0))]
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_sdof<'py>(
     py: Python<'py>,
@@ -136,6 +137,7 @@ pub fn integrate_sdof<'py>(
     gamma: f64,
     beta: f64,
     threads: usize,
+    force_first: u64,
 ) -> PyResult<SdofResult<'py>> {
     let stiffness = StiffnessArg::extract(stiffness)?;
     // Copied: Python may write to its array while the GIL is released.
@@ -151,7 +153,7 @@ pub fn integrate_sdof<'py>(
         let system = Sdof {
             mass,
             damping: Damping::new(damping_constant, damping_proportional)?,
-            force: force_from(&force_values, force_interval, 1)?,
+            force: force_from(&force_values, force_interval, force_first, 1)?,
         };
         let out = SdofOutput { u: uo, v: vo, a: ao, k: ko };
         let state = match &stiffness {
@@ -207,8 +209,9 @@ type NdofResult<'py> = (
 /// `m`, `c`, `k` are (n, n); `mesh_direction` is d, (n,) or None for no mesh term; `force` is
 /// (1, n) constant or (samples, n) every `force_interval` s. Returns (u, v, a) as (n_out, n)
 /// arrays, k at the samples, and the end state (step, u, v, a); a is that of equilibrium.
+/// A sampled `force` may start with sample index `force_first`.
 #[pyfunction]
-#[pyo3(signature = (stiffness, m, c, k, mesh_direction, mesh_damping_constant, mesh_damping_proportional, force, force_interval, fs, substeps, n_out, step=0, u=None, v=None, record=true, record_stiffness=true, gamma=0.5, beta=0.25))]
+#[pyo3(signature = (stiffness, m, c, k, mesh_direction, mesh_damping_constant, mesh_damping_proportional, force, force_interval, fs, substeps, n_out, step=0, u=None, v=None, record=true, record_stiffness=true, gamma=0.5, beta=0.25, force_first=0))]
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_ndof<'py>(
     py: Python<'py>,
@@ -231,6 +234,7 @@ pub fn integrate_ndof<'py>(
     record_stiffness: bool,
     gamma: f64,
     beta: f64,
+    force_first: u64,
 ) -> PyResult<NdofResult<'py>> {
     let stiffness = StiffnessArg::extract(stiffness)?;
     let n = m.shape()[0];
@@ -271,7 +275,7 @@ pub fn integrate_ndof<'py>(
             damping: &c,
             stiffness: &k,
             mesh,
-            force: force_from(&force_values, force_interval, n)?,
+            force: force_from(&force_values, force_interval, force_first, n)?,
         };
         let out = NdofOutput { u: uo, v: vo, a: ao, k: ko };
         let u0 = u.unwrap_or_else(|| vec![0.0; n]);

@@ -151,7 +151,7 @@ impl NdofState {
         }
         let position = Position::at_step(timeline, grid, step);
         let t = grid.time(step);
-        system.force.validate(system.n, t)?;
+        system.force.validate(system.n, t, t)?;
         let k = timeline.segment_stiffness(position.segment);
         let mass = mass_factor(system)?;
         let mut a = vec![0.0; system.n];
@@ -611,7 +611,7 @@ pub fn integrate<T: Timeline>(
         return Err(GearError::invalid("state", format!("{n} values per vector")));
     }
     let t_end = grid.time(state.position.step + n_out as u64 * grid.substeps());
-    system.force.validate(n, t_end)?;
+    system.force.validate(n, grid.time(state.position.step), t_end)?;
     let mass = mass_factor(system)?;
     let mut constant_accel = vec![0.0; n];
     if let Force::Constant(f) = system.force {

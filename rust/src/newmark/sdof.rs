@@ -332,7 +332,7 @@ pub fn integrate<T: Timeline>(
     check_positive("m", system.mass)?;
     out.check(n_out)?;
     let t_end = grid.time(state.position.step + n_out as u64 * grid.substeps());
-    system.force.validate(1, t_end)?;
+    system.force.validate(1, grid.time(state.position.step), t_end)?;
     let h = grid.step_length();
     let mut stepper = SdofStepper {
         system,
@@ -369,7 +369,7 @@ pub fn integrate_smooth(
     out.check(n_out)?;
     let start = state.position.step;
     let n_steps = n_out as u64 * grid.substeps();
-    system.force.validate(1, grid.time(start + n_steps))?;
+    system.force.validate(1, grid.time(start), grid.time(start + n_steps))?;
     let Scheme { gamma, beta } = scheme;
     let (m, h) = (system.mass, grid.step_length());
     let (mut u, mut v) = (state.u, state.v);
