@@ -10,8 +10,10 @@ implicit Newmark. Units are SI: s, m, kg, N, N m, rad; speeds in rpm.
 
 from ._gearcore import SolverError
 from .cepstrum import cepstral_edit, complex_cepstrum, inverse_complex_cepstrum, lifter, power_cepstrum, real_cepstrum
+from .decimation import antialias_taps
 from .defects import DistributedDefect, LocalizedDefect, tooth_factors
 from .gear import GearPair
+from .hdf5 import StoredRun, read_run
 from .integration import newmark
 from .readings import (
     GearFrequencies,
@@ -25,6 +27,8 @@ from .readings import (
 from .simulation import SimulationResult, default_substeps, simulate
 from .spectrum import power_spectrum, zoom_spectrum
 from .stiffness import FourierStiffness, RectangularStiffness, mesh_stiffness
+from .streaming import simulate_chunks
+from .welch import Welch, WelchAccumulator, WelchSpectrum
 
 __version__ = "0.1.0"
 
@@ -38,6 +42,11 @@ __all__ = [
     "RectangularStiffness",
     "SimulationResult",
     "SolverError",
+    "StoredRun",
+    "Welch",
+    "WelchAccumulator",
+    "WelchSpectrum",
+    "antialias_taps",
     "cepstral_edit",
     "complex_cepstrum",
     "default_substeps",
@@ -50,9 +59,11 @@ __all__ = [
     "power_cepstrum",
     "power_spectrum",
     "rahmonic_amplitudes",
+    "read_run",
     "real_cepstrum",
     "sideband_amplitudes",
     "simulate",
+    "simulate_chunks",
     "strongest_period",
     "tooth_factors",
     "zoom_spectrum",

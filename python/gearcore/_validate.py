@@ -84,12 +84,11 @@ def _available_memory() -> Optional[int]:
         return None
 
 
-def memory(n_values: int, what: str) -> None:
+def memory(n_values: int, what: str, hint: str = "shorten duration or lower fs") -> None:
     """Raise MemoryError before allocating ``n_values`` float64 values that do not fit."""
     needed = 8 * n_values
     available = _available_memory()
     if available is not None and needed > 0.8 * available:
         raise MemoryError(
-            f"{what} needs {needed / 1e9:.2f} GB of output but {available / 1e9:.2f} GB are available: "
-            "shorten duration or lower fs"
+            f"{what} needs {needed / 1e9:.2f} GB of output but {available / 1e9:.2f} GB are available: {hint}"
         )

@@ -1,0 +1,218 @@
+"""A validated simulation that the Newmark kernels advance chunk by chunk.
+
+The kernels take a start state (internal step, u, v and, for N DOF, a) and return the end
+state; a run cut into calls this way is bit for bit one run (tests/newmark.rs). A
+time-varying torque is sampled only over the window each call covers (``force_first``), so
+the memory of a run does not grow with its duration. The quantities derived from the kernel's
+output (q, the mesh force) are elementwise, so they do not depend on where chunks end either.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Callable, Optional, Sequence, Union
+
+import numpy as np
+
+from . import _gearcore, _validate
+from .defects import Defect, DistributedDefect, LocalizedDefect, tooth_factors
+from .gear import GearPair
+from .stiffness import FourierStiffness, RectangularStiffness, Stiffness
+
+Torque = Union[float, Callable[[np.ndarray], np.ndarray]]
+
+#: Internal steps per period of the fastest local natural frequency, the default accuracy.
+STEPS_PER_NATURAL_PERIOD = 1000
+#: Time constants of the slowest decay dropped from the start by default.
+DISCARDED_TIME_CONSTANTS = 20.0
+#: Samples per block when a callable torque is averaged: fixed, so the mean does not depend
+#: on the chunking of the run.
+_TORQUE_BLOCK = 1 << 16
+
+#: Names and units of the recorded quantities, in the order the files store them.
+UNITS = {
+    "q": "m", "velocity": "m/s", "acceleration": "m/s^2", "stiffness": "N/m", "mesh_force": "N",
+    "theta1": "rad", "theta2": "rad", "omega1": "rad/s", "omega2": "rad/s",
+}
+ELASTIC = ("q", "velocity", "acceleration", "stiffness", "mesh_force")
+TORSIONAL = ELASTIC + ("theta1", "theta2", "omega1", "omega2")
+
+
+def default_substeps(pair: GearPair, stiffness: Stiffness, fs: float) -> int:
+    """Internal steps per output sample so that the fastest local natural frequency,
+    sqrt(k_max / m_e) / 2 pi, gets :data:`STEPS_PER_NATURAL_PERIOD` steps per period."""
+    f_max = math.sqrt(stiffness.k_max / pair.equivalent_mass) / (2.0 * math.pi)
+    return max(1, math.ceil(STEPS_PER_NATURAL_PERIOD * f_max / fs))
+
+
+class ChunkedRun:
+    """The run of :func:`gearcore.simulate` with its arguments checked, advanced by
+    :meth:`advance` from sample 0 (t = 0) on the kernel's sampling grid ``fs``."""
+
+    def __init__(
+        self,
+        pair: GearPair,
+        stiffness: Stiffness,
+        defects: Sequence[Defect],
+        speed_rpm: float,
+        torque: Torque,
+        damping_ratio: float,
+        damping: str,
+        duration: float,
+        fs: float,
+        substeps: Optional[int],
+        model: str,
+        discard: Optional[float],
+        gamma: float,
+        beta: float,
+        threads: int = 1,
+    ) -> None:
+        if not isinstance(pair, GearPair):
+            raise TypeError(f"pair: expected a GearPair, got {type(pair).__name__}")
+        if not isinstance(stiffness, (RectangularStiffness, FourierStiffness)):
+            raise TypeError(f"stiffness: expected RectangularStiffness or FourierStiffness, got {type(stiffness).__name__}")
+        defects = tuple(defects)
+        for d in defects:
+            if not isinstance(d, (LocalizedDefect, DistributedDefect)):
+                raise TypeError(f"defects: expected LocalizedDefect or DistributedDefect items, got {type(d).__name__}")
+        self.speed_rpm = _validate.positive("speed_rpm", speed_rpm)
+        self.damping_ratio = _validate.non_negative("damping_ratio", damping_ratio)
+        self.damping = _validate.choice("damping", damping, ("proportional", "constant"))
+        self.model = _validate.choice("model", model, ("elastic", "torsional"))
+        duration = _validate.positive("duration", duration)
+        self.fs = fs = _validate.positive("fs", fs)
+        if model == "torsional" and isinstance(stiffness, FourierStiffness):
+            raise ValueError("stiffness: the torsional model needs RectangularStiffness (FourierStiffness is elastic only)")
+        self.substeps = default_substeps(pair, stiffness, fs) if substeps is None else _validate.integer("substeps", substeps, 1)
+        self.threads = _validate.integer("threads", threads, 1)
+        if self.threads > 1 and model != "elastic":
+            raise ValueError("threads: more than one thread is available for the elastic model only")
+        self.pair, self.stiffness_model, self.defects, self.torque = pair, stiffness, defects, torque
+        self.gamma, self.beta = _validate.real("gamma", gamma), _validate.real("beta", beta)
+
+        self.timeline = stiffness.timeline(pair, self.speed_rpm, defects)
+        m_e, k_m = pair.equivalent_mass, stiffness.mean
+        if damping == "proportional":
+            self.c_constant, self.c_proportional = 0.0, 2.0 * self.damping_ratio * math.sqrt(m_e / k_m)
+        else:
+            self.c_constant, self.c_proportional = 2.0 * self.damping_ratio * math.sqrt(k_m * m_e), 0.0
+        if discard is None:
+            k_low = stiffness.k_min * min(np.min(f) for f in tooth_factors(pair, defects))
+            decay = (self.c_constant + self.c_proportional * k_low) / (2.0 * m_e)
+            discard = DISCARDED_TIME_CONSTANTS / decay if decay > 0 else 0.0
+        discard = _validate.non_negative("discard", discard)
+        #: Samples (at fs) of the start-up transient, and of the record.
+        self.n_discard = math.ceil(discard * fs - 1e-9)
+        self.n_out = round(duration * fs)
+        if self.n_out < 1:
+            raise ValueError(f"duration: expected at least one sample (duration * fs >= 1), got {duration} s at {fs} Hz")
+
+        self.r1, self.r2 = pair.base_radius1, pair.base_radius2
+        if callable(torque):
+            self._constant_load: Optional[np.ndarray] = None
+            first = self._torque_window(0, 0)
+            mean_torque = _mean_torque(self._torque_window, self.n_discard + self.n_out + 1)
+        else:
+            value = _validate.real("torque", torque)
+            if value <= 0.0:
+                raise ValueError(f"torque: expected a positive pinion torque (N m), got {value}")
+            self._constant_load = np.array([value])
+            first, mean_torque = self._constant_load, value
+        self.static_deflection = mean_torque / self.r1 / k_m
+        q0 = float(first[0]) / self.r1 / float(self.timeline.stiffness_at(np.zeros(1))[0])
+        self.names = ELASTIC if model == "elastic" else TORSIONAL
+        #: Samples advanced so far (the run stands at t = sample / fs).
+        self.sample = 0
+        if model == "elastic":
+            self._state: tuple = (0, q0, 0.0)
+        else:
+            j1, j2 = pair.inertia1, pair.inertia2
+            assert j1 is not None and j2 is not None
+            # Start on the elastic mode shape M^-1 d, so that the rigid-body mode is at rest.
+            theta0 = q0 * m_e * np.array([self.r1 / j1, self.r2 / j2])
+            self._state = (0, theta0.tolist(), [0.0, 0.0], None)
+            self._mass = np.diag([j1, j2])
+            self._direction = np.array([self.r1, self.r2])
+
+    def _torque_window(self, start: int, stop: int) -> np.ndarray:
+        """The callable torque at samples start..stop (inclusive) of the fs grid, N m."""
+        assert callable(self.torque)
+        t = np.arange(start, stop + 1) / self.fs  # integers divided: the same times in every window
+        return _validate.float_array("torque", np.broadcast_to(self.torque(t), t.shape), 1)
+
+    def _load(self, n: int) -> tuple[np.ndarray, Optional[float], int]:
+        """The pinion torque the kernel needs over the next n samples: (values, interval, index
+        of the first value). The window has one sample of margin each side, so that times
+        within rounding of its ends read the same samples as one run holding all of them."""
+        if self._constant_load is not None:
+            return self._constant_load, None, 0
+        first = max(self.sample - 1, 0)
+        return self._torque_window(first, self.sample + n + 1), 1.0 / self.fs, first
+
+    def advance(self, n: int, record: bool = True) -> Optional[dict[str, np.ndarray]]:
+        """Integrate over the next ``n`` sample intervals; return the quantities at the samples
+        ``sample .. sample + n - 1`` (the state at the start of each interval), or None when
+        ``record`` is false."""
+        torques, interval, force_first = self._load(n)
+        common = dict(fs=self.fs, substeps=self.substeps, gamma=self.gamma, beta=self.beta,
+                      n_out=n, record=record, force_first=force_first)
+        if self.model == "elastic":
+            step, u, v = self._state
+            # More than one thread runs overlapped blocks: equal to one thread to 1e-12 only,
+            # so the chunking then changes the last digits too.
+            q, velocity, acceleration, k, self._state = _gearcore.integrate_sdof(
+                self.timeline, self.pair.equivalent_mass, self.c_constant, self.c_proportional, torques / self.r1,
+                interval, step=step, u=u, v=v, threads=self.threads if record else 1, **common)
+            out = dict(q=q, velocity=velocity, acceleration=acceleration, stiffness=k)
+        else:
+            step, u, v, _ = self._state  # the kernel restarts from the acceleration of equilibrium
+            zeros = np.zeros((2, 2))
+            loads = np.outer(torques, [1.0, self.r2 / self.r1])  # (T1, T2 = T1 r2 / r1)
+            angles, rates, accels, k, self._state = _gearcore.integrate_ndof(
+                self.timeline, self._mass, zeros, zeros, self._direction, self.c_constant, self.c_proportional,
+                loads, interval, step=step, u=u, v=v, **common)
+            # Elementwise rather than a matrix product, whose rounding may depend on the
+            # number of rows: chunked and one-shot runs must agree bit for bit.
+            r1, r2 = self.r1, self.r2
+            out = dict(q=angles[:, 0] * r1 + angles[:, 1] * r2, velocity=rates[:, 0] * r1 + rates[:, 1] * r2,
+                       acceleration=accels[:, 0] * r1 + accels[:, 1] * r2, stiffness=k,
+                       theta1=angles[:, 0].copy(), theta2=angles[:, 1].copy(),
+                       omega1=rates[:, 0].copy(), omega2=rates[:, 1].copy())
+        self.sample += n
+        if not record:
+            return None
+        k = out["stiffness"]
+        out["mesh_force"] = k * out["q"] + (self.c_constant + self.c_proportional * k) * out["velocity"]
+        return out
+
+
+def _mean_torque(window: Callable[[int, int], np.ndarray], n: int) -> float:
+    """Mean of the first n torque samples, summed in fixed blocks (constant memory)."""
+    total = 0.0
+    for start in range(0, n, _TORQUE_BLOCK):
+        total += float(window(start, min(start + _TORQUE_BLOCK, n) - 1).sum())
+    return total / n
+
+
+class ChunkSizer:
+    """Samples per kernel call so that one call takes about ``target`` seconds of wall time:
+    a Ctrl-C waits for the call in progress, and a progress bar moves once per call. The
+    numbers do not depend on the sizes chosen (chunked runs are bit-identical)."""
+
+    def __init__(self, substeps: int, target: float = 0.1, max_samples: int = 1 << 16) -> None:
+        self.target, self.max_samples = target, max_samples
+        # A first call of about a million internal steps measures the speed (a few ms at the
+        # elastic kernel's 3e8 steps/s, 50 ms on the slowest path).
+        self.samples = max(1, min(max_samples, (1 << 20) // substeps))
+        self._started = 0.0
+
+    def start(self) -> int:
+        self._started = time.perf_counter()
+        return self.samples
+
+    def done(self, samples: int) -> None:
+        elapsed = time.perf_counter() - self._started
+        rate = samples / max(elapsed, 1e-6)
+        # Grow by at most 4x per call so that one slow measurement cannot make a huge chunk.
+        self.samples = int(max(1, min(self.max_samples, 4 * self.samples, rate * self.target)))
