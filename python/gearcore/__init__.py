@@ -10,6 +10,7 @@ implicit Newmark. Units are SI: s, m, kg, N, N m, rad; speeds in rpm.
 
 from ._gearcore import SolverError
 from .cepstrum import cepstral_edit, complex_cepstrum, inverse_complex_cepstrum, lifter, power_cepstrum, real_cepstrum
+from .condition_indicators import indicators
 from .decimation import antialias_taps
 from .defects import DistributedDefect, LocalizedDefect, tooth_factors
 from .gear import GearPair
@@ -28,6 +29,7 @@ from .simulation import SimulationResult, default_substeps, simulate
 from .spectrum import power_spectrum, zoom_spectrum
 from .stiffness import FourierStiffness, RectangularStiffness, mesh_stiffness
 from .streaming import simulate_chunks
+from .sweeps import SweepResult, grid, sweep
 from .welch import Welch, WelchAccumulator, WelchSpectrum
 
 __version__ = "0.1.0"
@@ -43,6 +45,7 @@ __all__ = [
     "SimulationResult",
     "SolverError",
     "StoredRun",
+    "SweepResult",
     "Welch",
     "WelchAccumulator",
     "WelchSpectrum",
@@ -51,6 +54,8 @@ __all__ = [
     "complex_cepstrum",
     "default_substeps",
     "gear_frequencies",
+    "grid",
+    "indicators",
     "inverse_complex_cepstrum",
     "lifter",
     "mesh_stiffness",
@@ -65,6 +70,7 @@ __all__ = [
     "simulate",
     "simulate_chunks",
     "strongest_period",
+    "sweep",
     "tooth_factors",
     "zoom_spectrum",
 ]

@@ -38,7 +38,7 @@ def periodic_window(name: str, n: int) -> np.ndarray:
 
     Examples
     --------
-    >>> periodic_window("hann", 4).tolist()
+    >>> np.round(periodic_window("hann", 4), 12).tolist()
     [0.0, 0.5, 1.0, 0.5]
     """
     _validate.choice("window", name, WINDOWS)
