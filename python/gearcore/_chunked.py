@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Callable, Optional, Sequence, Union
+from typing import Any, Callable, Optional, Sequence, Union
 
 import numpy as np
 
@@ -155,7 +155,7 @@ class ChunkedRun:
         ``sample .. sample + n - 1`` (the state at the start of each interval), or None when
         ``record`` is false."""
         torques, interval, force_first = self._load(n)
-        common = dict(fs=self.fs, substeps=self.substeps, gamma=self.gamma, beta=self.beta,
+        common: dict[str, Any] = dict(fs=self.fs, substeps=self.substeps, gamma=self.gamma, beta=self.beta,
                       n_out=n, record=record, force_first=force_first)
         if self.model == "elastic":
             step, u, v = self._state
@@ -167,6 +167,7 @@ class ChunkedRun:
             out = dict(q=q, velocity=velocity, acceleration=acceleration, stiffness=k)
         else:
             step, u, v, _ = self._state  # the kernel restarts from the acceleration of equilibrium
+            assert isinstance(self.timeline, _gearcore.RectangularMesh)  # checked in __init__
             zeros = np.zeros((2, 2))
             loads = np.outer(torques, [1.0, self.r2 / self.r1])  # (T1, T2 = T1 r2 / r1)
             angles, rates, accels, k, self._state = _gearcore.integrate_ndof(

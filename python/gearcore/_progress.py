@@ -32,7 +32,8 @@ def progress_bar(enabled: bool, total: float, desc: str, unit: str) -> Any:
         from tqdm.auto import tqdm
     except ImportError:
         raise ImportError("progress=True needs tqdm: pip install tqdm (or gearcore-dynamics[progress])") from None
-    return tqdm(total=total, desc=desc, unit=unit, unit_scale=True, leave=False)
+    # Scaled units (k, M) for samples; whole numbers for cases.
+    return tqdm(total=total, desc=desc, unit=unit, unit_scale=unit == "sample", leave=False)
 
 
 @contextlib.contextmanager

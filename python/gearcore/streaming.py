@@ -69,7 +69,7 @@ class Stream:
                 sizer.done(n)
                 bar.update(n)
             decimator = self._decimator(self.record_start)
-            noise = MeasurementNoise(self.noise, self.seed) if self.noise else None
+            noise = MeasurementNoise(self.noise, self.seed) if self.noise and self.seed is not None else None
             while decimator.kept < self.n_samples:
                 if self.chunk_samples is not None:
                     wanted = self.chunk_samples

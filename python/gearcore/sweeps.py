@@ -306,7 +306,8 @@ def _prepare(cases: Sequence[Mapping[str, Any]], seed: int) -> list[dict[str, An
     """Check the keys of every case (a typo stops the sweep before anything runs); give
     each its id, label and seed."""
     allowed = set(SIMULATE_KEYS) | set(DEFECT_KEYS) | {"label"}
-    prepared, seen = [], {}
+    prepared: list[dict[str, Any]] = []
+    seen: dict[str, int] = {}
     for index, case in enumerate(cases):
         if not isinstance(case, Mapping):
             raise TypeError(f"cases[{index}]: expected a mapping of parameters, got {type(case).__name__}")
