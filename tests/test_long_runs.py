@@ -288,3 +288,11 @@ def test_a_run_of_1e8_internal_steps_keeps_resident_memory_under_300_mb(tmp_path
     assert steps >= 10**8 and samples == 54_000
     assert after_kb * 1024 < 300e6, f"peak RSS {after_kb / 1024:.0f} MB (after imports {before_kb / 1024:.0f} MB)"
     os.unlink(tmp_path / "long.h5")
+
+
+def test_an_unseeded_noisy_run_records_a_seed_that_a_file_can_hold(tmp_path):
+    pytest.importorskip("h5py")
+    stored = gearcore.simulate(duration=0.01, noise={"q": 1e-7}, out=tmp_path / "noisy.h5")
+    loaded = gearcore.read_run(stored.path)
+    assert 0 <= loaded.seed < 2**63
+    assert np.array_equal(gearcore.simulate(duration=0.01, noise={"q": 1e-7}, seed=loaded.seed).q, loaded.q)

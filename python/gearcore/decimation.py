@@ -79,11 +79,6 @@ class Decimator:
         self._buffer_start = start  # global index of the buffer's first sample
         self.kept = 0  # outputs produced so far
 
-    @property
-    def support(self) -> int:
-        """Input samples needed after a kept sample (H)."""
-        return self.half
-
     def input_end(self, n_kept: int) -> int:
         """Global index one past the last input sample that output ``n_kept - 1`` needs."""
         return self.first + (n_kept - 1) * self.decimate + self.half + 1

@@ -35,7 +35,8 @@ def resolve_seed(seed: Optional[int]) -> int:
     """The seed to use and record: the one given, or fresh entropy (recorded, so that the run
     can be repeated)."""
     if seed is None:
-        return int(np.random.SeedSequence().entropy)  # type: ignore[arg-type]
+        # 63 bits of fresh entropy: fits the int64 of HDF5 attributes and .npz files.
+        return int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> np.uint64(1))
     return _validate.integer("seed", seed, 0)
 
 

@@ -137,7 +137,7 @@ def simulate(
         Accumulate a Welch power spectrum and its power cepstrum of ``spectrum.signal`` during
         the run (:mod:`gearcore.welch`), in ``result.spectrum``.
     out : str or PathLike, optional
-        Stream the record to this HDF5 file (h5py) instead of memory, in constant memory
+        Stream the record to this HDF5 file (h5py; an existing file is replaced) instead of memory, in constant memory
         whatever the duration (:mod:`gearcore.hdf5`); then return a :class:`StoredRun`.
     progress : bool
         Show a tqdm progress bar, updated once per chunk (about 0.1 s).

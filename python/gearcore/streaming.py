@@ -16,7 +16,7 @@ import numpy as np
 from . import _validate
 from ._chunked import ChunkedRun, ChunkSizer, Torque
 from ._progress import progress_bar
-from .decimation import Decimator
+from .decimation import HALF_WIDTH_PERIODS, Decimator
 from .defects import Defect
 from .gear import GearPair
 from .noise import MeasurementNoise, check_noise, resolve_seed
@@ -45,11 +45,14 @@ class Stream:
         #: Output samples: the full-rate record's samples at multiples of decimate.
         self.n_samples = -(-run.n_out // self.decimate)
         self.first = run.n_discard
-        self._decimator = lambda start: Decimator(self.decimate, self.antialias, self.first, start, ("stiffness",))
-        half = self._decimator(0).half
+        half = HALF_WIDTH_PERIODS * self.decimate if self.antialias else 0
         #: The first sample integrated with recording: H before the first output, if the run is that long.
         self.record_start = max(0, self.first - half)
-        self.record_end = self._decimator(self.record_start).input_end(self.n_samples)
+        self.record_end = self._decimator().input_end(self.n_samples)
+
+    def _decimator(self) -> Decimator:
+        # The stiffness is piecewise constant: picked at the output times, not filtered.
+        return Decimator(self.decimate, self.antialias, self.first, self.record_start, ("stiffness",))
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -68,7 +71,7 @@ class Stream:
                 run.advance(n, record=False)
                 sizer.done(n)
                 bar.update(n)
-            decimator = self._decimator(self.record_start)
+            decimator = self._decimator()
             noise = MeasurementNoise(self.noise, self.seed) if self.noise and self.seed is not None else None
             while decimator.kept < self.n_samples:
                 if self.chunk_samples is not None:

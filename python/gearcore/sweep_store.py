@@ -18,7 +18,7 @@ import hashlib
 import json
 import os
 import tempfile
-from typing import Any, Mapping, Optional
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -116,8 +116,3 @@ class SweepStore:
                 outcome["spectrum"] = None
         return outcome
 
-
-def load_case(out: "str | os.PathLike[str]", cid: str) -> Optional[dict[str, Any]]:
-    """The stored outcome of case ``cid`` in sweep directory ``out``, or None."""
-    store = SweepStore(out)
-    return store.load(cid) if store.finished(cid) else None

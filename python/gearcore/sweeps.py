@@ -24,7 +24,7 @@ import os
 import time
 import traceback
 from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Iterable, Mapping, Optional, Sequence
 
 import numpy as np
@@ -141,7 +141,6 @@ class SweepResult:
     computed: int
     reused: int
     out: Optional[str] = None
-    _table: list = field(default_factory=list, repr=False)
 
     @property
     def failures(self) -> list[dict[str, Any]]:
