@@ -165,13 +165,15 @@ def test_a_killed_sweep_resumes_without_recomputing_finished_cases(tmp_path):
         time.sleep(0.02)
     child.send_signal(signal.SIGKILL)  # no chance to clean up: a crash
     child.wait(timeout=30)
-    finished = {f: os.stat(out / "cases" / f).st_mtime_ns for f in os.listdir(out / "cases") if f.endswith(".npz")}
+    names = os.listdir(out / "cases")
+    finished = {f: os.stat(out / "cases" / f).st_mtime_ns for f in names if f.endswith(".npz")}
     assert 3 <= len(finished) < 12
     cases = gearcore.grid(severity=[0.0, 0.1, 0.2, 0.3], tooth=[0, 1, 2], duration=[5.0])
     resumed = gearcore.sweep(cases, workers=2, out=out)
     assert (resumed.reused, resumed.computed) == (len(finished), 12 - len(finished))
     assert all(os.stat(out / "cases" / f).st_mtime_ns == t for f, t in finished.items())
     assert not resumed.failures and len(resumed.table()) == 12
+    assert not [f for f in os.listdir(out / "cases") if f.startswith(".partial-")]  # a killed write, removed
 
 
 def test_summary_as_a_pandas_dataframe():

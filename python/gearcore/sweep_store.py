@@ -6,6 +6,8 @@
                             its parameters, label, seed, version and compute time
     out/cases/<id>.error.json   a failed case: parameters, error and traceback
 
+One sweep at a time per directory: a sweep removes the partial files that a killed one left.
+
 A case's id is a hash of its parameters, so a resumed sweep finds its finished cases whatever
 their order. Every file is written to a temporary name and renamed into place (atomic on
 POSIX and Windows), so a crash never leaves a half-written case that looks finished: numpy's
@@ -25,6 +27,8 @@ import numpy as np
 from . import _params
 
 FORMAT = "gearcore-sweep"
+#: Name prefix of files being written; left behind only by a killed writer.
+PARTIAL_PREFIX = ".partial-"
 
 
 def case_id(parameters: Mapping[str, Any]) -> str:
@@ -34,7 +38,7 @@ def case_id(parameters: Mapping[str, Any]) -> str:
 
 def _atomic_write(path: str, write: Any) -> None:
     directory = os.path.dirname(path)
-    fd, tmp = tempfile.mkstemp(dir=directory, prefix=".tmp-", suffix=os.path.splitext(path)[1])
+    fd, tmp = tempfile.mkstemp(dir=directory, prefix=PARTIAL_PREFIX, suffix=".partial")
     try:
         with os.fdopen(fd, "wb") as f:
             write(f)
@@ -48,12 +52,16 @@ def _atomic_write(path: str, write: Any) -> None:
 
 
 class SweepStore:
-    """The directory of a sweep (created if needed)."""
+    """The directory of a sweep (created if needed), used by one sweep at a time."""
 
     def __init__(self, out: "str | os.PathLike[str]") -> None:
         self.root = os.fspath(out)
         self.cases_dir = os.path.join(self.root, "cases")
         os.makedirs(self.cases_dir, exist_ok=True)
+        for directory in (self.root, self.cases_dir):  # the partial writes of a killed sweep
+            for name in os.listdir(directory):
+                if name.startswith(PARTIAL_PREFIX):
+                    os.unlink(os.path.join(directory, name))
 
     def write_manifest(self, settings: Mapping[str, Any], cases: list[dict[str, Any]]) -> None:
         """Record the sweep; refuse a directory holding a sweep with other settings."""
