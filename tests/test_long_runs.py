@@ -136,10 +136,20 @@ def test_welch_spectrum_of_a_run_matches_scipy_and_its_cepstrum_the_definition()
     # Power cepstrum from scipy's two-sided spectrum, DC bin from its neighbour, floored.
     _, two_sided = signal_.welch(result.q, fs=result.fs, nperseg=1024, noverlap=300, return_onesided=False)
     two_sided[0] = two_sided[1]
-    two_sided = np.maximum(two_sided, 1e-12 * two_sided.max())
+    two_sided = np.maximum(two_sided, 1e-16 * two_sided.max())
     reference = np.fft.ifft(np.log(two_sided)).real
     assert np.allclose(result.spectrum.cepstrum, reference, rtol=0, atol=1e-10)
     assert np.array_equal(result.spectrum.quefrency, np.arange(1024) / result.fs)
+
+
+def test_one_segment_cepstrum_is_that_of_gearcore_power_cepstrum():
+    # One boxcar segment of the whole record: the Welch estimate is the periodogram.
+    q = gearcore.simulate(duration=0.2, defects=CRACK).q
+    acc = gearcore.WelchAccumulator(20_000.0, gearcore.Welch(nperseg=q.size, window="boxcar"))
+    acc.update(q)
+    tau, c = gearcore.power_cepstrum(q, fs=20_000.0)
+    assert np.array_equal(acc.result().quefrency, tau)
+    assert np.allclose(acc.result().cepstrum, c, rtol=0, atol=1e-10)
 
 
 def test_welch_accumulator_does_not_depend_on_the_chunking():

@@ -28,6 +28,7 @@ from typing import Optional
 import numpy as np
 
 from . import _validate
+from .cepstrum import POWER_FLOOR
 
 #: Windows available without scipy, periodic as scipy.signal.get_window gives them.
 WINDOWS = ("hann", "hamming", "boxcar")
@@ -66,7 +67,8 @@ class Welch:
     signal : str
         The quantity analysed: "q" (default), "acceleration", "velocity", "mesh_force", ...
     floor : float
-        Floor of the spectrum before its log, as a fraction of its maximum (> 0).
+        Floor of the spectrum before its log, as a fraction of its maximum (> 0); the default
+        of :func:`gearcore.power_cepstrum`, 1e-16 (160 dB).
     """
 
     nperseg: int = 4096
@@ -74,7 +76,7 @@ class Welch:
     window: str = "hann"
     scaling: str = "density"
     signal: str = "q"
-    floor: float = 1e-12
+    floor: float = POWER_FLOOR
 
     def __post_init__(self) -> None:
         _validate.integer("nperseg", self.nperseg, 2)
@@ -120,11 +122,12 @@ class WelchSpectrum:
     settings: Welch
 
 
-def power_cepstrum(pxx: np.ndarray, fs: float, nperseg: int, floor: float = 1e-12) -> tuple[np.ndarray, np.ndarray]:
+def cepstrum_of_spectrum(pxx: np.ndarray, fs: float, nperseg: int, floor: float = POWER_FLOOR) -> tuple[np.ndarray, np.ndarray]:
     """Power cepstrum of a one-sided power spectrum: (quefrency in s, C).
 
-    The single place that computes it, so that it can later call the Rust kernels of the
-    spectral module; conventions in the module docstring.
+    The conventions of :func:`gearcore.power_cepstrum` (which takes the signal and computes
+    its periodogram in Rust), applied to a spectrum averaged elsewhere: the single place that
+    computes it here, to move onto a Rust kernel taking a spectrum when there is one.
 
     Examples
     --------
@@ -132,7 +135,7 @@ def power_cepstrum(pxx: np.ndarray, fs: float, nperseg: int, floor: float = 1e-1
     >>> t = np.arange(4096) / fs
     >>> acc = WelchAccumulator(fs, Welch(nperseg=n))
     >>> acc.update(np.sin(2 * np.pi * 50 * t) + np.sin(2 * np.pi * 100 * t))
-    >>> tau, c = power_cepstrum(acc.pxx(), fs, n)
+    >>> tau, c = cepstrum_of_spectrum(acc.pxx(), fs, n)
     >>> tau.size, bool(np.all(np.isfinite(c)))
     (256, True)
     """
@@ -211,6 +214,6 @@ class WelchAccumulator:
         if self.segments == 0:
             raise ValueError(f"nperseg: the signal is shorter than one segment ({self.settings.nperseg} samples)")
         f, pxx = self.spectrum()
-        quefrency, cepstrum = power_cepstrum(pxx, self.fs, self.settings.nperseg, self.settings.floor)
+        quefrency, cepstrum = cepstrum_of_spectrum(pxx, self.fs, self.settings.nperseg, self.settings.floor)
         return WelchSpectrum(f=f, pxx=pxx, quefrency=quefrency, cepstrum=cepstrum, segments=self.segments,
                              settings=self.settings)
