@@ -67,6 +67,7 @@ class ChunkedRun:
         gamma: float,
         beta: float,
         threads: int = 1,
+        method: str = "newmark",
     ) -> None:
         if not isinstance(pair, GearPair):
             raise TypeError(f"pair: expected a GearPair, got {type(pair).__name__}")
@@ -84,7 +85,13 @@ class ChunkedRun:
         self.fs = fs = _validate.positive("fs", fs)
         if model == "torsional" and isinstance(stiffness, FourierStiffness):
             raise ValueError("stiffness: the torsional model needs RectangularStiffness (FourierStiffness is elastic only)")
-        self.substeps = default_substeps(pair, stiffness, fs) if substeps is None else _validate.integer("substeps", substeps, 1)
+        self.method = _validate.choice("method", method, ("newmark", "exact"))
+        if method == "exact" and (model != "elastic" or isinstance(stiffness, FourierStiffness)):
+            raise ValueError("method: 'exact' is available for the elastic model with RectangularStiffness")
+        if substeps is None:
+            # The exact steps have no discretisation error: one per sample is as good as many.
+            substeps = 1 if method == "exact" else default_substeps(pair, stiffness, fs)
+        self.substeps = _validate.integer("substeps", substeps, 1)
         self.threads = _validate.integer("threads", threads, 1)
         if self.threads > 1 and model != "elastic":
             raise ValueError("threads: more than one thread is available for the elastic model only")
@@ -163,7 +170,7 @@ class ChunkedRun:
             # so the chunking then changes the last digits too.
             q, velocity, acceleration, k, self._state = _gearcore.integrate_sdof(
                 self.timeline, self.pair.equivalent_mass, self.c_constant, self.c_proportional, torques / self.r1,
-                interval, step=step, u=u, v=v, threads=self.threads if record else 1, **common)
+                interval, step=step, u=u, v=v, threads=self.threads if record else 1, method=self.method, **common)
             out = dict(q=q, velocity=velocity, acceleration=acceleration, stiffness=k)
         else:
             step, u, v, _ = self._state  # the kernel restarts from the acceleration of equilibrium

@@ -57,6 +57,7 @@ def integrate_sdof(
     beta: float = 0.25,
     threads: int = 1,
     force_first: int = 0,
+    method: str = "newmark",
 ) -> tuple[_F64, _F64, _F64, _F64, tuple[int, float, float]]: ...
 def integrate_ndof(
     stiffness: Union[RectangularMesh, float],

@@ -125,6 +125,7 @@ def simulate_chunks(
     beta: float = 0.25,
     threads: int = 1,
     *,
+    method: str = "newmark",
     decimate: int = 1,
     antialias: bool = True,
     noise: Optional[Mapping[str, float]] = None,
@@ -142,7 +143,7 @@ def simulate_chunks(
     Parameters
     ----------
     pair, stiffness, defects, speed_rpm, torque, damping_ratio, damping, duration, fs, \
-substeps, model, discard, gamma, beta, threads, decimate, antialias, noise, seed, progress
+substeps, model, discard, gamma, beta, threads, method, decimate, antialias, noise, seed, progress
         As for :func:`gearcore.simulate`.
     chunk_samples : int, optional
         Output samples per chunk (the last may be shorter). Default: sized so that each
@@ -165,7 +166,7 @@ substeps, model, discard, gamma, beta, threads, decimate, antialias, noise, seed
     True
     """
     run = ChunkedRun(pair, stiffness, defects, speed_rpm, torque, damping_ratio, damping, duration, fs, substeps,
-                     model, discard, gamma, beta, threads)
+                     model, discard, gamma, beta, threads, method)
     stream = Stream(run, decimate, antialias, noise, seed, chunk_samples)
     return _results(stream, progress)
 

@@ -9,7 +9,7 @@ use crate::error::{try_zeros, GearError};
 use crate::force::Force;
 use crate::mesh_stiffness::{self as ms, Timeline};
 use crate::newmark::ndof::{self, MeshCoupling, Ndof, NdofOutput, NdofState};
-use crate::newmark::sdof::{self, Damping, Sdof, SdofOutput, SdofState};
+use crate::newmark::sdof::{self, Damping, Method, Sdof, SdofOutput, SdofState};
 use crate::newmark::parallel::integrate_overlapped;
 use crate::newmark::{Grid, Position, Scheme};
 
@@ -107,16 +107,19 @@ type SdofResult<'py> =
 
 /// integrate_sdof(stiffness, mass, damping_constant, damping_proportional, force, force_interval,
 ///                fs, substeps, n_out, step=0, u=0.0, v=0.0, record=True, record_stiffness=True,
-///                gamma=0.5, beta=0.25)
+///                gamma=0.5, beta=0.25, threads=1, force_first=0, method="newmark")
 ///
-/// Newmark integration of `m q'' + c(k) q' + k(t) q = F(t)` over `n_out` output samples at
+/// Integration of `m q'' + c(k) q' + k(t) q = F(t)` over `n_out` output samples at
 /// `fs` Hz, `substeps` internal steps each, from internal step `step` in state (u, v).
 /// Returns (u, v, a, k) at the samples (empty when `record` is false; k empty when
 /// `record_stiffness` is false) and the end state (step, u, v), which continues the run bit
-/// for bit A sampled `force` may be the window of the samples that
-/// the call covers, starting with sample index `force_first`.
+/// for bit. A sampled `force` may be the window of the samples that the call covers, starting
+/// with sample index `force_first`. `threads` > 1 runs overlapped blocks in parallel (see
+/// `newmark::parallel`): the same numbers to 1e-12 of the response, not bit for bit.
+/// `method="exact"` takes each step by the closed-form solution of the damped oscillator
+/// instead of Newmark (gamma and beta unused).
 #[pyfunction]
-#[pyo3(signature = (stiffness, mass, damping_constant, damping_proportional, force, force_interval, fs, substeps, n_out, step=0, u=0.0, v=0.0, record=true, record_stiffness=true, gamma=0.5, beta=0.25, threads=1, force_first=0))]
+#[pyo3(signature = (stiffness, mass, damping_constant, damping_proportional, force, force_interval, fs, substeps, n_out, step=0, u=0.0, v=0.0, record=true, record_stiffness=true, gamma=0.5, beta=0.25, threads=1, force_first=0, method="newmark"))]
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_sdof<'py>(
     py: Python<'py>,
@@ -138,6 +141,7 @@ pub fn integrate_sdof<'py>(
     beta: f64,
     threads: usize,
     force_first: u64,
+    method: &str,
 ) -> PyResult<SdofResult<'py>> {
     let stiffness = StiffnessArg::extract(stiffness)?;
     // Copied: Python may write to its array while the GIL is released.
@@ -147,8 +151,14 @@ pub fn integrate_sdof<'py>(
     let arrays = [zeros(py, len)?, zeros(py, len)?, zeros(py, len)?, zeros(py, k_len)?];
     // SAFETY: the arrays were just created here and no other code holds a reference to them.
     let [uo, vo, ao, ko] = unsafe { arrays.each_ref().map(|a| a.as_slice_mut().expect("new arrays are contiguous")) };
+    let exact = match method {
+        "newmark" => false,
+        "exact" => true,
+        _ => return Err(to_py_err(GearError::invalid("method", format!("'newmark' or 'exact', got {method:?}")))),
+    };
     let end = detached(py, move || {
         let scheme = Scheme::new(gamma, beta)?;
+        let method = if exact { Method::Exact } else { Method::Newmark(scheme) };
         let grid = Grid::new(fs, substeps)?;
         let system = Sdof {
             mass,
@@ -157,9 +167,12 @@ pub fn integrate_sdof<'py>(
         };
         let out = SdofOutput { u: uo, v: vo, a: ao, k: ko };
         let state = match &stiffness {
-            StiffnessArg::Rectangular(mesh) => run_sdof(&system, scheme, mesh, &grid, step, u, v, n_out, out, threads)?,
+            StiffnessArg::Rectangular(mesh) => run_sdof(&system, method, mesh, &grid, step, u, v, n_out, out, threads)?,
             StiffnessArg::Constant(k) => {
-                run_sdof(&system, scheme, &ms::ConstantStiffness(*k), &grid, step, u, v, n_out, out, threads)?
+                run_sdof(&system, method, &ms::ConstantStiffness(*k), &grid, step, u, v, n_out, out, threads)?
+            }
+            StiffnessArg::Fourier(_) if exact => {
+                return Err(GearError::invalid("method", "'newmark' for a smooth (Fourier) stiffness"))
             }
             StiffnessArg::Fourier(mesh) => {
                 // A smooth stiffness has no segments; the position only carries the step.
@@ -177,7 +190,7 @@ pub fn integrate_sdof<'py>(
 #[allow(clippy::too_many_arguments)]
 fn run_sdof<T: Timeline + Sync>(
     system: &Sdof,
-    scheme: Scheme,
+    method: Method,
     timeline: &T,
     grid: &Grid,
     step: u64,
@@ -188,7 +201,7 @@ fn run_sdof<T: Timeline + Sync>(
     threads: usize,
 ) -> Result<SdofState, GearError> {
     let mut state = SdofState::new(timeline, grid, step, u, v)?;
-    integrate_overlapped(system, scheme, timeline, grid, &mut state, n_out, out, threads)?;
+    integrate_overlapped(system, method, timeline, grid, &mut state, n_out, out, threads)?;
     Ok(state)
 }
 

@@ -9,8 +9,8 @@
 //! Without enough damping for that, or with too few samples per thread, the run is serial.
 //! Unlike chunking, the result is not bit-identical to the serial run.
 
-use super::sdof::{integrate, Sdof, SdofOutput, SdofState};
-use super::{Grid, Scheme};
+use super::sdof::{integrate, Method, Sdof, SdofOutput, SdofState};
+use super::Grid;
 use crate::error::{GearError, Result};
 use crate::mesh_stiffness::Timeline;
 
@@ -29,7 +29,7 @@ pub fn overlap_samples<T: Timeline>(system: &Sdof, timeline: &T, grid: &Grid) ->
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_overlapped<T: Timeline + Sync>(
     system: &Sdof,
-    scheme: Scheme,
+    method: impl Into<Method>,
     timeline: &T,
     grid: &Grid,
     state: &mut SdofState,
@@ -37,6 +37,7 @@ pub fn integrate_overlapped<T: Timeline + Sync>(
     out: SdofOutput,
     threads: usize,
 ) -> Result<usize> {
+    let method = method.into();
     if threads == 0 {
         return Err(GearError::invalid("threads", "an integer >= 1"));
     }
@@ -48,7 +49,7 @@ pub fn integrate_overlapped<T: Timeline + Sync>(
         Some(overlap) => threads == 1 || overlap >= block / 2,
     };
     if serial {
-        integrate(system, scheme, timeline, grid, state, n_out, out)?;
+        integrate(system, method, timeline, grid, state, n_out, out)?;
         return Ok(1);
     }
     let overlap = overlap.unwrap_or(0) as u64;
@@ -79,10 +80,10 @@ pub fn integrate_overlapped<T: Timeline + Sync>(
                         let u = system.force.scalar(grid.time(step)) / k;
                         let mut warm = SdofState::new(timeline, grid, step, u, 0.0)?;
                         let warm_up = (first_sample + start as u64 - sample) as usize;
-                        integrate(system, scheme, timeline, grid, &mut warm, warm_up, SdofOutput::default())?;
+                        integrate(system, method, timeline, grid, &mut warm, warm_up, SdofOutput::default())?;
                         warm
                     };
-                    integrate(system, scheme, timeline, grid, &mut block_state, len, out)?;
+                    integrate(system, method, timeline, grid, &mut block_state, len, out)?;
                     Ok(block_state)
                 })
             })
@@ -124,6 +125,7 @@ mod tests {
     use crate::force::Force;
     use crate::mesh_stiffness::RectangularMesh;
     use crate::newmark::sdof::Damping;
+    use crate::newmark::Scheme;
 
     #[test]
     fn two_threads_reproduce_the_serial_run_to_1e_12() {

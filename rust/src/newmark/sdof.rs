@@ -85,9 +85,24 @@ impl SdofOutput<'_> {
     }
 }
 
+/// How a step is taken: Newmark with its parameters, or the exact solution of the damped
+/// oscillator over the step, with the load linear in time between the step's ends (exact for
+/// a constant load; second order in the load's curvature for a sampled one).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Method {
+    Newmark(Scheme),
+    Exact,
+}
+
+impl From<Scheme> for Method {
+    fn from(scheme: Scheme) -> Self {
+        Method::Newmark(scheme)
+    }
+}
+
 /// One Newmark step of length `h` from (u, v) under load `f0` to the end load `f1`, with
 /// constant (m, c, k). Returns (u1, v1).
-pub fn step(scheme: Scheme, m: f64, c: f64, k: f64, h: f64, u: f64, v: f64, f0: f64, f1: f64) -> (f64, f64) {
+pub fn newmark_step(scheme: Scheme, m: f64, c: f64, k: f64, h: f64, u: f64, v: f64, f0: f64, f1: f64) -> (f64, f64) {
     let Scheme { gamma, beta } = scheme;
     let a = (f0 - c * v - k * u) / m;
     let u_pred = u + h * v + h * h * (0.5 - beta) * a;
@@ -96,27 +111,91 @@ pub fn step(scheme: Scheme, m: f64, c: f64, k: f64, h: f64, u: f64, v: f64, f0: 
     (u_pred + beta * h * h * a1, v_pred + gamma * h * a1)
 }
 
-/// A regular step as an affine map: `u1 = uu u + uv v + uf0 F0 + uf1 F1`, likewise v1.
+/// One step of either method (see [`Method`]).
+#[allow(clippy::too_many_arguments)]
+pub fn step(method: Method, m: f64, c: f64, k: f64, h: f64, u: f64, v: f64, f0: f64, f1: f64) -> (f64, f64) {
+    match method {
+        Method::Newmark(scheme) => newmark_step(scheme, m, c, k, h, u, v, f0, f1),
+        Method::Exact => StepMap::exact(m, c, k, h).apply(u, v, f0, f1),
+    }
+}
+
+/// A step as an affine map: `u1 = uu u + uv v + u_load F0 + u_ramp (F1 - F0)`, likewise v1.
+/// The load enters as its start value and its change so that a constant load costs no
+/// cancellation.
 #[derive(Debug, Clone, Copy)]
 struct StepMap {
     uu: f64,
     uv: f64,
-    uf0: f64,
-    uf1: f64,
+    u_load: f64,
+    u_ramp: f64,
     vu: f64,
     vv: f64,
-    vf0: f64,
-    vf1: f64,
+    v_load: f64,
+    v_ramp: f64,
 }
 
 impl StepMap {
-    fn new(scheme: Scheme, m: f64, c: f64, k: f64, h: f64) -> Self {
-        let column = |u, v, f0, f1| step(scheme, m, c, k, h, u, v, f0, f1);
-        let (uu, vu) = column(1.0, 0.0, 0.0, 0.0);
-        let (uv, vv) = column(0.0, 1.0, 0.0, 0.0);
-        let (uf0, vf0) = column(0.0, 0.0, 1.0, 0.0);
-        let (uf1, vf1) = column(0.0, 0.0, 0.0, 1.0);
-        StepMap { uu, uv, uf0, uf1, vu, vv, vf0, vf1 }
+    fn new(method: Method, m: f64, c: f64, k: f64, h: f64) -> Self {
+        match method {
+            Method::Exact => Self::exact(m, c, k, h),
+            Method::Newmark(scheme) => {
+                let column = |u, v, f0, f1| newmark_step(scheme, m, c, k, h, u, v, f0, f1);
+                let (uu, vu) = column(1.0, 0.0, 0.0, 0.0);
+                let (uv, vv) = column(0.0, 1.0, 0.0, 0.0);
+                let (u_load, v_load) = column(0.0, 0.0, 1.0, 1.0);
+                let (u_ramp, v_ramp) = column(0.0, 0.0, 0.0, 1.0);
+                StepMap { uu, uv, u_load, u_ramp, vu, vv, v_load, v_ramp }
+            }
+        }
+    }
+
+    /// The exact map of `m q'' + c q' + k q = F0 + (F1 - F0) s / h` over `0 <= s <= h`, k > 0:
+    /// with `sigma = c / 2m` and `D = k/m - sigma^2`, the free response is
+    /// `e^(-sigma h) [[C + sigma S, S], [-(k/m) S, C - sigma S]]` where `C = cos(sqrt(D) h)` and
+    /// `S = sin(sqrt(D) h) / sqrt(D)` (cosh and sinh when over-damped, `1` and `h` when critical:
+    /// one series covers the three near `D h^2 = 0`), and the particular solution of the ramp
+    /// is `q = (F - c F') / k` with `F' = (F1 - F0) / h`.
+    fn exact(m: f64, c: f64, k: f64, h: f64) -> Self {
+        let sigma = c / (2.0 * m);
+        let w2 = k / m;
+        let z = (w2 - sigma * sigma) * h * h;
+        // e^(-sigma h) C and e^(-sigma h) S, without overflow when heavily over-damped.
+        let (ec, es) = if z < -1e-4 {
+            let r = (-z).sqrt();
+            let (p, q) = ((r - sigma * h).exp(), (-r - sigma * h).exp());
+            (0.5 * (p + q), h * 0.5 * (p - q) / r)
+        } else {
+            let (cosine, sine_over) = if z > 1e-4 {
+                let r = z.sqrt();
+                (r.cos(), r.sin() / r)
+            } else {
+                (1.0 - z / 2.0 * (1.0 - z / 12.0 * (1.0 - z / 30.0)), 1.0 - z / 6.0 * (1.0 - z / 20.0 * (1.0 - z / 42.0)))
+            };
+            let e = (-sigma * h).exp();
+            (e * cosine, e * h * sine_over)
+        };
+        let (uu, uv, vu, vv) = (ec + sigma * es, es, -w2 * es, ec - sigma * es);
+        // The ramp's particular solution at s = 0 and s = h, per unit of F1 - F0.
+        let (ramp_u0, ramp_v) = (-c / (h * k * k), 1.0 / (h * k));
+        StepMap {
+            uu,
+            uv,
+            vu,
+            vv,
+            u_load: (1.0 - uu) / k,
+            v_load: -vu / k,
+            u_ramp: (1.0 - uu) * ramp_u0 + (h - uv) * ramp_v,
+            v_ramp: -vu * ramp_u0 + (1.0 - vv) * ramp_v,
+        }
+    }
+
+    fn apply(&self, u: f64, v: f64, f0: f64, f1: f64) -> (f64, f64) {
+        let df = f1 - f0;
+        (
+            self.uu * u + self.uv * v + (self.u_load * f0 + self.u_ramp * df),
+            self.vu * u + self.vv * v + (self.v_load * f0 + self.v_ramp * df),
+        )
     }
 }
 
@@ -134,12 +213,12 @@ struct Level {
 }
 
 impl Level {
-    fn new(scheme: Scheme, system: &Sdof, k: f64, h: f64, constant_force: f64) -> Self {
+    fn new(method: Method, system: &Sdof, k: f64, h: f64, constant_force: f64) -> Self {
         let m = system.mass;
         let c = system.damping.at(k);
-        let map = StepMap::new(scheme, m, c, k, h);
+        let map = StepMap::new(method, m, c, k, h);
         let f = constant_force;
-        Level { k, map, bu: (map.uf0 + map.uf1) * f, bv: (map.vf0 + map.vf1) * f, au: -k / m, av: -c / m, af: f / m }
+        Level { k, map, bu: map.u_load * f, bv: map.v_load * f, au: -k / m, av: -c / m, af: f / m }
     }
 
     #[inline(always)]
@@ -216,7 +295,7 @@ unsafe fn constant_load_steps_fma(
 
 struct SdofStepper<'s, 'o> {
     system: &'s Sdof<'s>,
-    scheme: Scheme,
+    method: Method,
     h: f64,
     fused: bool,
     u: f64,
@@ -243,9 +322,12 @@ impl SdofStepper<'_, '_> {
 impl Stepper for SdofStepper<'_, '_> {
     fn set_stiffness(&mut self, k: f64, _t: f64) -> Result<()> {
         check_non_negative("stiffness", k)?;
-        let (scheme, h, f) = (self.scheme, self.h, self.constant_force());
+        if self.method == Method::Exact && !(k > 0.0) {
+            return Err(GearError::invalid("stiffness", format!("values > 0 for the exact method, got {k}")));
+        }
+        let (method, h, f) = (self.method, self.h, self.constant_force());
         let system = self.system;
-        self.level = *self.levels.entry(k.to_bits()).or_insert_with(|| Level::new(scheme, system, k, h, f));
+        self.level = *self.levels.entry(k.to_bits()).or_insert_with(|| Level::new(method, system, k, h, f));
         Ok(())
     }
 
@@ -280,9 +362,7 @@ impl Stepper for SdofStepper<'_, '_> {
         let mut f0 = force.scalar(grid.time(from));
         for s in from + 1..=to {
             let f1 = force.scalar(grid.time(s));
-            let (u, v) = (self.u, self.v);
-            self.u = map.uu * u + map.uv * v + (map.uf0 * f0 + map.uf1 * f1);
-            self.v = map.vu * u + map.vv * v + (map.vf0 * f0 + map.vf1 * f1);
+            (self.u, self.v) = map.apply(self.u, self.v, f0, f1);
             f0 = f1;
             if s < to && recorder.next_before(to) == Some(s) {
                 self.record(recorder.index, grid.time(s));
@@ -294,7 +374,7 @@ impl Stepper for SdofStepper<'_, '_> {
     fn step_between(&mut self, t0: f64, t1: f64) -> Result<()> {
         let force = &self.system.force;
         let (c, k) = (self.c(), self.level.k);
-        (self.u, self.v) = step(self.scheme, self.system.mass, c, k, t1 - t0, self.u, self.v, force.scalar(t0), force.scalar(t1));
+        (self.u, self.v) = step(self.method, self.system.mass, c, k, t1 - t0, self.u, self.v, force.scalar(t0), force.scalar(t1));
         Ok(())
     }
 
@@ -319,16 +399,18 @@ impl Stepper for SdofStepper<'_, '_> {
 ///
 /// The samples recorded are those at the start state and every `grid.substeps()` internal
 /// steps after it; the end state is the first sample of the next call, so a run cut into
-/// chunks gives the same numbers, bit for bit, as one run.
+/// chunks gives the same numbers, bit for bit, as one run. `method` is a Newmark [`Scheme`]
+/// or [`Method::Exact`].
 pub fn integrate<T: Timeline>(
     system: &Sdof,
-    scheme: Scheme,
+    method: impl Into<Method>,
     timeline: &T,
     grid: &Grid,
     state: &mut SdofState,
     n_out: usize,
     out: SdofOutput,
 ) -> Result<()> {
+    let method = method.into();
     check_positive("m", system.mass)?;
     out.check(n_out)?;
     let t_end = grid.time(state.position.step + n_out as u64 * grid.substeps());
@@ -336,12 +418,13 @@ pub fn integrate<T: Timeline>(
     let h = grid.step_length();
     let mut stepper = SdofStepper {
         system,
-        scheme,
+        method,
         h,
         fused: cpu_has_fma(),
         u: state.u,
         v: state.v,
-        level: Level::new(scheme, system, 0.0, h, 0.0),
+        // A placeholder until `set_stiffness` below puts the first segment's level in force.
+        level: Level::new(Scheme::default().into(), system, 0.0, h, 0.0),
         levels: HashMap::new(),
         out,
     };
@@ -451,12 +534,97 @@ mod tests {
     fn the_step_map_equals_the_step_it_was_built_from() {
         let scheme = Scheme::default();
         let (c, k, h) = (3.0, 5e7, 1e-6);
-        let map = StepMap::new(scheme, M, c, k, h);
+        let map = StepMap::new(scheme.into(), M, c, k, h);
         let (u, v, f0, f1) = (1.5e-5, -0.02, 900.0, 1000.0);
-        let (u1, v1) = step(scheme, M, c, k, h, u, v, f0, f1);
-        let mu = map.uu * u + map.uv * v + map.uf0 * f0 + map.uf1 * f1;
-        let mv = map.vu * u + map.vv * v + map.vf0 * f0 + map.vf1 * f1;
+        let (u1, v1) = newmark_step(scheme, M, c, k, h, u, v, f0, f1);
+        let (mu, mv) = map.apply(u, v, f0, f1);
         assert!((mu - u1).abs() < 1e-14 * u1.abs() + 1e-20, "{mu} vs {u1}");
         assert!((mv - v1).abs() < 1e-12 * v1.abs() + 1e-16, "{mv} vs {v1}");
+    }
+
+    /// Free vibration from (u0, v0) by the textbook formulas of each damping regime.
+    fn free_response(m: f64, c: f64, k: f64, t: f64, u0: f64, v0: f64) -> (f64, f64) {
+        let (w, zeta) = ((k / m).sqrt(), c / (2.0 * (k * m).sqrt()));
+        let s = zeta * w;
+        if zeta < 1.0 {
+            let wd = w * (1.0 - zeta * zeta).sqrt();
+            let (a, b) = (u0, (v0 + s * u0) / wd);
+            let e = (-s * t).exp();
+            let u = e * (a * (wd * t).cos() + b * (wd * t).sin());
+            let v = e * ((b * wd - s * a) * (wd * t).cos() - (a * wd + s * b) * (wd * t).sin());
+            (u, v)
+        } else if zeta > 1.0 {
+            let r = w * (zeta * zeta - 1.0).sqrt();
+            let (l1, l2) = (-s + r, -s - r);
+            let b = (v0 - l1 * u0) / (l2 - l1);
+            let a = u0 - b;
+            (a * (l1 * t).exp() + b * (l2 * t).exp(), a * l1 * (l1 * t).exp() + b * l2 * (l2 * t).exp())
+        } else {
+            let e = (-w * t).exp();
+            let b = v0 + w * u0;
+            (e * (u0 + b * t), e * (b - w * (u0 + b * t)))
+        }
+    }
+
+    #[test]
+    fn exact_map_is_the_closed_form_in_every_damping_regime() {
+        let (m, k) = (0.1f64, 5e7f64);
+        let critical = 2.0 * (k * m).sqrt();
+        for zeta in [0.0, 0.05, 0.5, 0.999, 1.0 - 1e-9, 1.0, 1.0 + 1e-9, 1.001, 2.0, 40.0] {
+            let c = zeta * critical;
+            for h in [1e-9, 1e-6, 5e-5, 1e-3] {
+                let map = StepMap::exact(m, c, k, h);
+                let (u0, v0) = (2e-5, -0.03);
+                let (u, v) = map.apply(u0, v0, 0.0, 0.0);
+                let (ue, ve) = free_response(m, c, k, h, u0, v0);
+                let (scale_u, scale_v) = (u0.abs() + v0.abs() / (k / m).sqrt(), v0.abs() + u0.abs() * (k / m).sqrt());
+                assert!((u - ue).abs() < 1e-9 * scale_u, "zeta {zeta} h {h}: u {u} vs {ue}");
+                assert!((v - ve).abs() < 1e-9 * scale_v, "zeta {zeta} h {h}: v {v} vs {ve}");
+            }
+        }
+    }
+
+    #[test]
+    fn exact_steps_compose_with_constant_and_ramped_loads() {
+        let (m, c, k) = (0.10745, 139.0, 3e7);
+        let (h, parts) = (1e-4, 64);
+        let (f0, f1) = (900.0, 1100.0);
+        let whole = StepMap::exact(m, c, k, h).apply(1e-5, 0.01, f0, f1);
+        let small = StepMap::exact(m, c, k, h / parts as f64);
+        let (mut u, mut v) = (1e-5, 0.01);
+        for i in 0..parts {
+            let (a, b) = (i as f64 / parts as f64, (i + 1) as f64 / parts as f64);
+            (u, v) = small.apply(u, v, f0 + a * (f1 - f0), f0 + b * (f1 - f0));
+        }
+        assert!((u - whole.0).abs() < 1e-12 * whole.0.abs(), "{u} vs {}", whole.0);
+        assert!((v - whole.1).abs() < 1e-10 * whole.1.abs(), "{v} vs {}", whole.1);
+        // A constant load settles on F / k.
+        let (u, _) = StepMap::exact(m, c, k, 10.0).apply(0.0, 0.0, 967.0, 967.0);
+        assert!((u - 967.0 / k).abs() < 1e-15 * u);
+    }
+
+    #[test]
+    fn newmark_converges_to_the_exact_method_at_second_order() {
+        let exact = {
+            let mesh = RectangularMesh::healthy(6e7, 3e7, 1.66, TE).unwrap();
+            let system = Sdof { mass: M, damping: Damping::new(0.0, 2.0 * 0.05 * (M / 4.98e7f64).sqrt()).unwrap(), force: Force::Constant(&[F]) };
+            let grid = Grid::new(20_000.0, 1).unwrap();
+            let mut state = SdofState::new(&mesh, &grid, 0, F / 6e7, 0.0).unwrap();
+            let mut q = vec![0.0; 2000];
+            integrate(&system, Method::Exact, &mesh, &grid, &mut state, 2000, SdofOutput { u: &mut q, ..Default::default() }).unwrap();
+            q
+        };
+        let static_deflection = F / 4.98e7;
+        let errors: Vec<f64> = [20u64, 40, 80]
+            .iter()
+            .map(|&substeps| {
+                let q = run(Grid::new(20_000.0, substeps).unwrap(), 2000);
+                q.iter().zip(&exact).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / static_deflection
+            })
+            .collect();
+        for pair in errors.windows(2) {
+            let order = (pair[0] / pair[1]).log2();
+            assert!((1.9..2.1).contains(&order), "errors {errors:?}");
+        }
     }
 }
