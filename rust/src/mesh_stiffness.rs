@@ -25,6 +25,8 @@ pub trait Timeline {
     fn segment_at(&self, t: f64) -> u64;
     /// A lower bound of the stiffness over all segments, N/m.
     fn lowest_stiffness(&self) -> f64;
+    /// Segments in one period of the pattern: segment j + period has the level of segment j.
+    fn period_segments(&self) -> u64;
 
     /// k(t) at each time, N/m.
     fn stiffness_at(&self, times: &[f64], out: &mut [f64]) -> Result<()> {
@@ -57,6 +59,9 @@ impl Timeline for ConstantStiffness {
     }
     fn lowest_stiffness(&self) -> f64 {
         self.0
+    }
+    fn period_segments(&self) -> u64 {
+        1
     }
 }
 
@@ -157,6 +162,22 @@ impl Timeline for RectangularMesh {
     fn lowest_stiffness(&self) -> f64 {
         let lowest = |factors: &[f64]| factors.iter().fold(f64::INFINITY, |m, f| m.min(*f));
         self.k_min.min(self.k_max) * lowest(&self.pinion) * lowest(&self.wheel)
+    }
+
+    /// Two segments per mesh cycle, over the least common multiple of the gears' periods in
+    /// cycles (a gear with equal factors on all teeth repeats every cycle): the mesh period of
+    /// a healthy or uniformly worn pair, Z1 cycles for a pinion defect, the hunting-tooth
+    /// period lcm(Z1, Z2) for defects on both gears.
+    fn period_segments(&self) -> u64 {
+        let cycles = |factors: &[f64]| if factors.iter().all(|f| *f == factors[0]) { 1 } else { factors.len() as u64 };
+        let (a, b) = (cycles(&self.pinion), cycles(&self.wheel));
+        let gcd = |mut x: u64, mut y: u64| {
+            while y != 0 {
+                (x, y) = (y, x % y);
+            }
+            x
+        };
+        2 * (a / gcd(a, b) * b)
     }
 }
 
@@ -277,6 +298,28 @@ mod tests {
             let t = (5.0 + frac) * TE;
             let exact = wave.segment_stiffness(wave.segment_at(t));
             assert!((series.at(t) - exact).abs() < 1e-2 * exact, "at {frac}: {}", series.at(t));
+        }
+    }
+
+    #[test]
+    fn the_pattern_repeats_after_its_period_and_not_before() {
+        let mut pinion = vec![1.0; 22];
+        pinion[5] = 0.7;
+        let mut wheel = vec![1.0; 44];
+        wheel[7] = 0.8;
+        let cases = [
+            (vec![1.0; 22], vec![1.0; 44], 2),
+            (vec![0.9; 22], vec![1.0; 44], 2),
+            (pinion.clone(), vec![1.0; 44], 44),
+            (vec![1.0; 22], wheel.clone(), 88),
+            (pinion, wheel, 88),
+        ];
+        for (p, w, period) in cases {
+            let mesh = RectangularMesh::new(6e7, 3e7, 1.66, TE, p, w).unwrap();
+            assert_eq!(mesh.period_segments(), period);
+            for j in 0..3 * period {
+                assert_eq!(mesh.segment_stiffness(j), mesh.segment_stiffness(j + period));
+            }
         }
     }
 

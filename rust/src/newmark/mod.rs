@@ -22,6 +22,7 @@
 
 pub mod ndof;
 pub mod parallel;
+pub mod periodic;
 pub mod sdof;
 
 use crate::error::{check_positive, GearError, Result};

@@ -124,15 +124,15 @@ pub fn step(method: Method, m: f64, c: f64, k: f64, h: f64, u: f64, v: f64, f0: 
 /// The load enters as its start value and its change so that a constant load costs no
 /// cancellation.
 #[derive(Debug, Clone, Copy)]
-struct StepMap {
-    uu: f64,
-    uv: f64,
-    u_load: f64,
-    u_ramp: f64,
-    vu: f64,
-    vv: f64,
-    v_load: f64,
-    v_ramp: f64,
+pub(crate) struct StepMap {
+    pub uu: f64,
+    pub uv: f64,
+    pub u_load: f64,
+    pub u_ramp: f64,
+    pub vu: f64,
+    pub vv: f64,
+    pub v_load: f64,
+    pub v_ramp: f64,
 }
 
 impl StepMap {
@@ -156,7 +156,7 @@ impl StepMap {
     /// `S = sin(sqrt(D) h) / sqrt(D)` (cosh and sinh when over-damped, `1` and `h` when critical:
     /// one series covers the three near `D h^2 = 0`), and the particular solution of the ramp
     /// is `q = (F - c F') / k` with `F' = (F1 - F0) / h`.
-    fn exact(m: f64, c: f64, k: f64, h: f64) -> Self {
+    pub(crate) fn exact(m: f64, c: f64, k: f64, h: f64) -> Self {
         let sigma = c / (2.0 * m);
         let w2 = k / m;
         let z = (w2 - sigma * sigma) * h * h;
@@ -190,7 +190,7 @@ impl StepMap {
         }
     }
 
-    fn apply(&self, u: f64, v: f64, f0: f64, f1: f64) -> (f64, f64) {
+    pub(crate) fn apply(&self, u: f64, v: f64, f0: f64, f1: f64) -> (f64, f64) {
         let df = f1 - f0;
         (
             self.uu * u + self.uv * v + (self.u_load * f0 + self.u_ramp * df),
