@@ -10,9 +10,11 @@ implicit Newmark. Units are SI: s, m, kg, N, N m, rad; speeds in rpm.
 
 from ._gearcore import SolverError
 from .cepstrum import cepstral_edit, complex_cepstrum, inverse_complex_cepstrum, lifter, power_cepstrum, real_cepstrum
+from .diagnosis import Diagnosis, Indicators, diagnose, indicators
 from .defects import DistributedDefect, LocalizedDefect, tooth_factors
 from .gear import GearPair
 from .integration import newmark
+from .loads import PumpTorque
 from .readings import (
     GearFrequencies,
     PeakReading,
@@ -25,10 +27,42 @@ from .readings import (
 from .simulation import SimulationResult, default_substeps, simulate
 from .spectrum import power_spectrum, zoom_spectrum
 from .stiffness import FourierStiffness, RectangularStiffness, mesh_stiffness
+from .synchronous import (
+    ConditionMetrics,
+    SynchronousAverage,
+    condition_metrics,
+    difference_signal,
+    regular_signal,
+    residual_signal,
+    tsa,
+)
 
 __version__ = "0.1.0"
 
+
+
+def __getattr__(name: str):
+    # gearcore.plot imports matplotlib: load it on first use, so that `import gearcore` does not.
+    if name == "plot":
+        import importlib
+
+        return importlib.import_module(".plot", __name__)
+    raise AttributeError(f"module 'gearcore' has no attribute {name!r}")
+
+
 __all__ = [
+    "ConditionMetrics",
+    "Diagnosis",
+    "Indicators",
+    "PumpTorque",
+    "SynchronousAverage",
+    "condition_metrics",
+    "diagnose",
+    "difference_signal",
+    "indicators",
+    "regular_signal",
+    "residual_signal",
+    "tsa",
     "DistributedDefect",
     "FourierStiffness",
     "GearFrequencies",
