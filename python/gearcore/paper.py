@@ -1,0 +1,236 @@
+"""The paper's four simulated cases end to end (Fakhfakh, Chaari & Haddar 2005, section 4):
+simulate, read the signatures, diagnose, draw Figs. 3-7, 9 and 11, and write a summary.
+
+Signatures read from each case's transmission error q (MODEL.md section 6):
+
+* mesh harmonics: amplitudes at k fe, k = 1..4 (Hann power spectrum, sqrt(2 S));
+* sidebands: amplitudes at fe + n f1, n = -3..3 without 0;
+* rahmonics: power cepstrum at k / f1 and k T_e, k = 1..3;
+
+each also divided by the healthy case's value. The defaults are the paper's: 22/44 teeth,
+550 rpm; the paper gives no torque nor severities, so 20 N m, a root crack of severity 0.3
+on one tooth, a half-sine spall of peak 0.1 over five teeth and a uniform 0.1 on all teeth.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Optional
+
+import numpy as np
+
+from . import _validate
+from .cepstrum import power_cepstrum
+from .defects import GEARS, DistributedDefect, LocalizedDefect
+from .diagnosis import diagnose
+from .gear import GearPair
+from .readings import GearFrequencies, gear_frequencies, rahmonic_amplitudes, sideband_amplitudes
+from .simulation import SimulationResult, simulate
+from .spectrum import power_spectrum
+
+CASES = ("healthy", "localised", "distributed_some", "distributed_all")
+TITLES = {
+    "healthy": "healthy",
+    "localised": "localised defect (one {gear} tooth)",
+    "distributed_some": "distributed defect (5 {gear} teeth)",
+    "distributed_all": "distributed defect (all {gear} teeth)",
+}
+SIDEBAND_ORDERS = (-3, -2, -1, 1, 2, 3)
+
+
+@dataclass(frozen=True)
+class PaperSettings:
+    """Parameters of the paper run (defaults: the paper's case, MODULE notes)."""
+
+    speed_rpm: float = 550.0
+    torque: float = 20.0
+    severity: float = 0.3
+    tooth: int = 0
+    gear: str = "pinion"
+    duration: float = 2.0
+    fs: float = 20_000.0
+
+    def __post_init__(self) -> None:
+        _validate.positive("speed", self.speed_rpm)
+        _validate.positive("torque", self.torque)
+        _validate.choice("gear", self.gear, GEARS)
+        _validate.integer("tooth", self.tooth, 0)
+        severity = _validate.real("severity", self.severity)
+        if not 0.0 < severity < 1.0:
+            raise ValueError(f"severity: expected a value in (0, 1), got {severity}")
+        _validate.positive("duration", self.duration)
+        _validate.positive("fs", self.fs)
+
+
+def paper_defects(settings: PaperSettings) -> dict[str, tuple]:
+    """The defects of the four cases. The paper gives no distributed severities; a third of
+    the localised one stands for the smaller depth of a spall."""
+    s, tooth, gear = settings.severity, settings.tooth, settings.gear
+    return {
+        "healthy": (),
+        "localised": (LocalizedDefect(gear, tooth=tooth, severity=s),),
+        "distributed_some": (DistributedDefect.half_sine(gear, first_tooth=tooth, count=5, peak=s / 3),),
+        "distributed_all": (DistributedDefect(gear, severity=s / 3),),
+    }
+
+
+def signatures(x: np.ndarray, fs: float, gear: GearFrequencies) -> dict[str, list[float]]:
+    """Mesh-harmonic, sideband and rahmonic amplitudes of one record (module notes)."""
+    f, S = power_spectrum(x, fs, window="hann", scaling="spectrum")
+    tol = max(f[1] - f[0], 0.1 * gear.f2)
+    mesh = [float(np.sqrt(2.0 * sideband_amplitudes(f, S, k * gear.fe, gear.f1, [0], tolerance=tol).value[0]))
+            for k in range(1, 5)]
+    sidebands = np.sqrt(2.0 * sideband_amplitudes(f, S, gear.fe, gear.f1, SIDEBAND_ORDERS, tolerance=tol).value)
+    tau, c = power_cepstrum(x, fs=fs)
+    return {
+        "mesh_harmonics": mesh,
+        "sidebands_f1": sidebands.tolist(),
+        "rahmonics_pinion": rahmonic_amplitudes(tau, c, 1.0 / gear.f1, 3).value.tolist(),
+        "rahmonics_mesh": rahmonic_amplitudes(tau, c, 1.0 / gear.fe, 3).value.tolist(),
+    }
+
+
+def _ratios(values: dict[str, list[float]], healthy: dict[str, list[float]]) -> dict[str, list[float]]:
+    return {k: [v / h if h != 0 else float("nan") for v, h in zip(values[k], healthy[k])] for k in values}
+
+
+def run_cases(settings: PaperSettings, pair: GearPair = GearPair(),
+              progress: Optional[Callable[[str], None]] = None) -> dict[str, SimulationResult]:
+    """Simulate the four cases; ``progress`` is called with each case's name when it is done."""
+    results = {}
+    for key, defects in paper_defects(settings).items():
+        results[key] = simulate(pair, defects=defects, speed_rpm=settings.speed_rpm, torque=settings.torque,
+                                duration=settings.duration, fs=settings.fs)
+        if progress is not None:
+            progress(key)
+    return results
+
+
+def summarise(results: dict[str, SimulationResult], settings: PaperSettings) -> dict[str, Any]:
+    """The summary written to summary.json: settings, gear frequencies, and per case the
+    signatures, their ratios to healthy and the diagnosis against the healthy baseline."""
+    healthy = results["healthy"]
+    pair = healthy.pair
+    gear = gear_frequencies(pair, settings.speed_rpm)
+    base_signatures = signatures(healthy.q, healthy.fs, gear)
+    baseline = diagnose(healthy.q, healthy.fs, pair, settings.speed_rpm).indicators
+    cases: dict[str, Any] = {}
+    for key, result in results.items():
+        sig = signatures(result.q, result.fs, gear)
+        d = diagnose(result.q, result.fs, pair, settings.speed_rpm, baseline=None if key == "healthy" else baseline)
+        q = result.q / result.static_deflection
+        cases[key] = {
+            "title": TITLES[key].format(gear=settings.gear),
+            "signatures": sig,
+            "ratio_to_healthy": _ratios(sig, base_signatures),
+            "diagnosis": {"verdict": d.verdict, "gear": d.gear, "reasons": list(d.reasons)},
+            "indicators": d.indicators.as_dict(),
+            "q_over_static": {"mean": float(q.mean()), "min": float(q.min()), "max": float(q.max())},
+        }
+    return {
+        "paper": "Fakhfakh, Chaari & Haddar, Int J Adv Manuf Technol 25 (2005) 542-550",
+        "settings": {"speed_rpm": settings.speed_rpm, "torque_Nm": settings.torque, "severity": settings.severity,
+                     "tooth": settings.tooth, "gear": settings.gear, "duration_s": settings.duration, "fs_Hz": settings.fs},
+        "frequencies_Hz": {"f1": gear.f1, "f2": gear.f2, "fe": gear.fe},
+        "quefrencies_s": {"1/f1": 1.0 / gear.f1, "1/f2": 1.0 / gear.f2, "T_e": 1.0 / gear.fe},
+        "units": {"mesh_harmonics": "m", "sidebands_f1": "m", "rahmonics_pinion": "1", "rahmonics_mesh": "1"},
+        "cases": cases,
+    }
+
+
+def table(summary: dict[str, Any]) -> str:
+    """The signatures as a readable text table, each case against healthy."""
+    fr = summary["frequencies_Hz"]
+    lines = [f"signatures (transmission error q; fe = {fr['fe']:.3f} Hz, f1 = {fr['f1']:.4f} Hz, "
+             f"1/f1 = {1 / fr['f1']:.4f} s, T_e = {1e3 / fr['fe']:.4f} ms); x n = ratio to healthy", ""]
+    header = (f"{'case':40s} {'fe, µm':>14s} {'2fe, µm':>14s} {'fe±f1, nm':>16s} {'fe±3f1, nm':>16s} "
+              f"{'c(1/f1)':>14s} {'c(T_e)':>14s}  verdict")
+    lines += [header, "-" * len(header)]
+    for case in summary["cases"].values():
+        s, r = case["signatures"], case["ratio_to_healthy"]
+
+        def cell(value: float, ratio: float, scale: float = 1.0, fmt: str = ".3f") -> str:
+            return f"{value * scale:{fmt}} x{ratio:<5.3g}"
+
+        side1 = 0.5 * (s["sidebands_f1"][2] + s["sidebands_f1"][3])
+        side1_r = 0.5 * (r["sidebands_f1"][2] + r["sidebands_f1"][3])
+        side3 = 0.5 * (s["sidebands_f1"][0] + s["sidebands_f1"][5])
+        side3_r = 0.5 * (r["sidebands_f1"][0] + r["sidebands_f1"][5])
+        verdict = case["diagnosis"]["verdict"] + (f" ({case['diagnosis']['gear']})" if case["diagnosis"]["gear"]
+                                                  and "distributed" in case["diagnosis"]["verdict"] else "")
+        lines.append(f"{case['title']:40s} {cell(s['mesh_harmonics'][0], r['mesh_harmonics'][0], 1e6):>14s} "
+                     f"{cell(s['mesh_harmonics'][1], r['mesh_harmonics'][1], 1e6):>14s} "
+                     f"{cell(side1, side1_r, 1e9, '.4f'):>16s} {cell(side3, side3_r, 1e9, '.4f'):>16s} "
+                     f"{cell(s['rahmonics_pinion'][0], r['rahmonics_pinion'][0]):>14s} "
+                     f"{cell(s['rahmonics_mesh'][0], r['rahmonics_mesh'][0]):>14s}  {verdict}")
+    return "\n".join(lines)
+
+
+def write_figures(results: dict[str, SimulationResult], settings: PaperSettings, out: Path) -> list[Path]:
+    """Draw the paper's figures from the four cases into ``out`` (PNG, 110 dpi); the paths."""
+    from matplotlib.figure import Figure
+
+    from . import plot
+
+    healthy = results["healthy"]
+    gear = gear_frequencies(healthy.pair, settings.speed_rpm)
+    written = []
+
+    def save(fig: Figure, name: str) -> None:
+        path = out / name
+        fig.savefig(path, dpi=110)
+        written.append(path)
+
+    fig = Figure(figsize=(7.5, 5.0), layout="constrained")
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    plot.plot_stiffness(healthy, ax=top)
+    plot.plot_transmission_error(healthy, ax=bottom)
+    top.set_xlabel("")
+    fig.suptitle("Fig. 3: healthy gear pair")
+    save(fig, "fig3_stiffness_and_error.png")
+
+    for number, key in zip((4, 5, 6, 7), CASES):
+        fig = Figure(figsize=(7.5, 5.5), layout="constrained")
+        top, bottom = fig.subplots(2, 1)
+        plot.plot_spectrum(results[key].q, settings.fs, gear, ax=top)
+        plot.plot_cepstrum(results[key].q, settings.fs, gear, ax=bottom)
+        fig.suptitle(f"Fig. {number}: {TITLES[key].format(gear=settings.gear)}")
+        save(fig, f"fig{number}_{key}.png")
+
+    fig = Figure(figsize=(7.5, 3.4), layout="constrained")
+    plot.plot_overlay(healthy.q, results["localised"].q, settings.fs, gear, kind="zoom",
+                      labels=("healthy", "localised defect"), ax=fig.add_subplot())
+    fig.suptitle("Fig. 9 (simulated): zoom around fe, healthy and localised defect")
+    save(fig, "fig9_zoom_localised.png")
+
+    fig = Figure(figsize=(7.5, 5.5), layout="constrained")
+    for harmonic, ax in zip((1, 2), fig.subplots(2, 1)):
+        plot.plot_overlay(healthy.q, results["distributed_all"].q, settings.fs, gear, kind="zoom", harmonic=harmonic,
+                          labels=("healthy", "distributed, all teeth"), ax=ax)
+    fig.suptitle("Fig. 11 (simulated): zoom around fe and 2 fe, healthy and distributed defect")
+    save(fig, "fig11_zoom_distributed.png")
+
+    fig = Figure(figsize=(7.5, 3.4), layout="constrained")
+    plot.plot_overlay(healthy.q, results["localised"].q, settings.fs, gear, kind="cepstrum",
+                      labels=("healthy", "localised defect"), ax=fig.add_subplot())
+    save(fig, "cepstrum_healthy_vs_localised.png")
+    return written
+
+
+def run_paper(settings: PaperSettings, out: Path, figures: bool = True,
+              progress: Optional[Callable[[str], None]] = None) -> tuple[dict[str, Any], list[Path], float]:
+    """Simulate, summarise, and write summary.json, signatures.txt and the figures into
+    ``out``; returns the summary, the files written and the elapsed time (s)."""
+    start = time.perf_counter()
+    out.mkdir(parents=True, exist_ok=True)
+    results = run_cases(settings, progress=progress)
+    summary = summarise(results, settings)
+    written = [out / "summary.json", out / "signatures.txt"]
+    written[0].write_text(json.dumps(summary, indent=2) + "\n")
+    written[1].write_text(table(summary) + "\n")
+    if figures:
+        written += write_figures(results, settings, out)
+    return summary, written, time.perf_counter() - start
