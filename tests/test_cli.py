@@ -1,0 +1,116 @@
+"""The gearcore command: the paper run's summary.json holds the paper's findings (MODEL.md
+section 6); simulate and analyze round-trip files; errors are one line."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from gearcore.cli import main
+
+DATA = Path(__file__).parent / "data"
+
+
+@pytest.fixture(scope="module")
+def paper(tmp_path_factory):
+    out = tmp_path_factory.mktemp("paper")
+    assert main(["paper", "--out", str(out)]) == 0
+    return out, json.loads((out / "summary.json").read_text())
+
+
+def test_paper_run_writes_figures_summary_and_table(paper):
+    out, _ = paper
+    for name in ("fig3_stiffness_and_error", "fig4_healthy", "fig5_localised", "fig6_distributed_some",
+                 "fig7_distributed_all", "fig9_zoom_localised", "fig11_zoom_distributed"):
+        assert (out / f"{name}.png").stat().st_size > 10_000
+    assert "localised defect on the pinion" in (out / "signatures.txt").read_text()
+
+
+def test_localised_defect_raises_the_pinion_rahmonic_and_the_sidebands(paper):
+    _, s = paper
+    ratio = s["cases"]["localised"]["ratio_to_healthy"]
+    assert ratio["rahmonics_pinion"][0] > 5  # "about 10 times healthy" (measured 8.9)
+    assert min(ratio["sidebands_f1"]) > 50  # sidebands at fe +- n f1 appear (healthy: leakage only)
+    assert s["cases"]["localised"]["diagnosis"]["verdict"] == "localised defect on the pinion"
+
+
+def test_distributed_defects_follow_the_paper(paper):
+    _, s = paper
+    some = s["cases"]["distributed_some"]
+    assert min(some["ratio_to_healthy"]["sidebands_f1"][2:4]) > 20  # narrow sidebands around fe
+    every = s["cases"]["distributed_all"]["ratio_to_healthy"]
+    # mesh harmonics rise (fe and 2 fe; 3 fe sits near a zero of the rectangular wave's
+    # spectrum, sin(2 pi 3 (eps - 1)) = -0.48 against 0.87 at fe, and moves erratically) ...
+    assert min(every["mesh_harmonics"][:2]) > 1.05
+    assert every["rahmonics_pinion"][0] == pytest.approx(1.0, abs=0.2)  # ... the 1/f1 rahmonic does not
+    for key in ("distributed_some", "distributed_all"):
+        assert s["cases"][key]["diagnosis"]["verdict"] == "distributed defect"
+    assert s["cases"]["healthy"]["diagnosis"]["verdict"] == "healthy"
+
+
+def test_flags_change_the_run(tmp_path):
+    assert main(["paper", "--out", str(tmp_path), "--no-figures", "--speed", "700", "--gear", "wheel",
+                 "--tooth", "9", "--duration", "1.5", "--fs", "10000", "--torque", "30"]) == 0
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["frequencies_Hz"]["fe"] == pytest.approx(22 * 700 / 60)
+    assert s["cases"]["localised"]["diagnosis"]["verdict"] == "localised defect on the wheel"
+    assert not list(tmp_path.glob("*.png"))
+
+
+def test_simulate_then_analyze(tmp_path, capsys):
+    npz, wav = tmp_path / "crack.npz", tmp_path / "pump.wav"
+    assert main(["simulate", "--case", "localised", "-o", str(npz)]) == 0
+    assert main(["simulate", "--pump", "0.1", "--duration", "1", "-o", str(wav)]) == 0
+    capsys.readouterr()
+    assert main(["analyze", str(npz), "--out", str(tmp_path / "plots")]) == 0
+    text = capsys.readouterr().out
+    assert "verdict: localised defect on the pinion" in text
+    assert (tmp_path / "plots" / "crack_spectrum_cepstrum.png").is_file()
+    assert main(["analyze", str(wav), "--no-figures"]) == 0
+    assert "20000 Hz" in capsys.readouterr().out
+
+
+def test_pump_modulates_the_mesh_at_the_injection_frequency(tmp_path):
+    import numpy as np
+
+    import gearcore
+
+    levels = []
+    for pump in ("0", "0.2"):
+        out = tmp_path / f"pump{pump}.npz"
+        assert main(["simulate", "--pump", pump, "-o", str(out)]) == 0
+        with np.load(out) as data:
+            f, S = gearcore.power_spectrum(data["q"], fs=float(data["fs"]), scaling="spectrum")
+        fe = 22 * 550 / 60
+        levels.append(gearcore.sideband_amplitudes(f, S, fe, 27.5, [-1, 1]).value)
+    # f_i = 6 f2 = 27.5 Hz: the load fluctuation puts sidebands fe +- f_i into q
+    assert np.all(levels[1] > 1e4 * levels[0])
+
+
+def test_analyze_a_measured_csv_column(capsys):
+    assert main(["analyze", str(DATA / "b30hz0.csv.gz"), "--fs", "1000", "--column", "a2", "--no-figures"]) == 0
+    out = capsys.readouterr().out
+    assert "[a2]" in out and "88320 samples" in out
+
+
+@pytest.mark.parametrize("argv, status, message", [
+    (["paper", "--severity", "1.5"], 2, "severity"),
+    (["simulate", "-o", "x.txt"], 2, "--output"),
+    (["analyze", "missing.csv", "--fs", "100"], 1, "no such file"),
+    (["analyze", str(DATA / "h30hz0.csv.gz")], 2, "--fs"),
+    (["analyze", str(DATA / "h30hz0.csv.gz"), "--fs", "100", "--column", "a9"], 2, "--column"),
+])
+def test_errors_are_one_line(argv, status, message, capsys):
+    assert main(argv) == status
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and message in err and err.startswith("gearcore: error:")
+
+
+def test_argument_errors_and_no_arguments_from_a_shell(tmp_path):
+    bad = subprocess.run([sys.executable, "-m", "gearcore", "paper", "--speed", "fast"], capture_output=True, text=True)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "Traceback" not in bad.stderr
+    run = subprocess.run([sys.executable, "-m", "gearcore"], capture_output=True, text=True, cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    assert "wrote 10 files" in run.stdout and (tmp_path / "gearcore-paper" / "summary.json").is_file()

@@ -1,0 +1,25 @@
+"""Each script in examples/ runs and prints what it promises."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).parent.parent / "examples"
+
+
+@pytest.mark.parametrize("script, args, expect", [
+    ("reproduce_figure5.py", ["fig5.png"], "cepstrum at 1/f1"),
+    ("crack_severity_sweep.py", [], "localised defect on the pinion"),
+    ("analyse_measured.py", [str(Path(__file__).parent / "data")], "b30hz0"),
+])
+def test_example_runs(script, args, expect, tmp_path):
+    run = subprocess.run([sys.executable, str(EXAMPLES / script), *args], capture_output=True, text=True, cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    assert expect in run.stdout
+    if script == "reproduce_figure5.py":
+        assert (tmp_path / "fig5.png").stat().st_size > 10_000
+    if script == "analyse_measured.py":
+        periods = [float(line.split()[1]) for line in run.stdout.splitlines()[1:]]
+        assert periods == pytest.approx([431.0, 431.0], abs=1.0)  # one turn of the reference shaft
