@@ -109,16 +109,16 @@ def test_mesh_stiffness_keeps_the_shape_of_its_input():
     assert gearcore.mesh_stiffness(t).shape == (3, 4)
 
 
-def test_command_line_runs_the_paper_cases(capsys):
-    assert cli.main(["--duration", "0.05"]) == 0
+def test_command_line_runs_the_paper_cases(capsys, tmp_path):
+    assert cli.main(["paper", "--out", str(tmp_path), "--no-figures", "--duration", "1.0"]) == 0
     out = capsys.readouterr().out
-    for case in ("healthy", "localized", "distributed (5 pinion teeth)", "all pinion teeth"):
+    for case in ("healthy", "localised", "distributed defect (5 pinion teeth)", "all pinion teeth"):
         assert case in out
     assert "3426 Hz" in out and "201.667 Hz" in out
 
 
 def test_command_line_reports_bad_arguments_in_one_line(capsys):
-    assert cli.main(["--severity", "1.5"]) == 2
+    assert cli.main(["paper", "--severity", "1.5"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "severity" in err[0]
 
