@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import gearcore
+from gearcore.condition_indicators import indicators as condition_indicators
 
 #: Light cases: 0.1 s records at 10 kHz (about 30 ms each).
 BASE = dict(duration=0.1, fs=10_000.0)
@@ -40,10 +41,10 @@ def test_case_indicators_are_those_of_the_simulated_record():
     (case,) = result.cases
     direct = gearcore.simulate(**BASE, defects=[gearcore.LocalizedDefect("wheel", 2, 0.3)], noise={"q": 1e-7},
                                seed=case["seed"])
-    assert result.outcomes[case["id"]]["indicators"] == gearcore.indicators(direct)
+    assert result.outcomes[case["id"]]["indicators"] == condition_indicators(direct)
     assert case["label"] == "localized wheel tooth 2"
     d = direct.q - direct.q.mean()
-    assert gearcore.indicators(direct)["q_kurtosis"] == pytest.approx(np.mean(d**4) / np.mean(d**2) ** 2, rel=1e-12)
+    assert condition_indicators(direct)["q_kurtosis"] == pytest.approx(np.mean(d**4) / np.mean(d**2) ** 2, rel=1e-12)
 
 
 def test_indicators_measure_the_mesh_line_power():
@@ -55,7 +56,7 @@ def test_indicators_measure_the_mesh_line_power():
         q = 1.0 + 2.0 * np.cos(2 * np.pi * fe * t)  # sampled at its peak: crest sqrt(2)
         mesh_frequency = fe
 
-    values = gearcore.indicators(Fake())
+    values = condition_indicators(Fake())
     assert values["mesh_power_1"] == pytest.approx(2.0, rel=1e-12)
     assert values["mesh_power_2"] == pytest.approx(0.0, abs=1e-20)
     assert values["q_mean"] == pytest.approx(1.0) and values["q_crest"] == pytest.approx(np.sqrt(2), rel=1e-9)

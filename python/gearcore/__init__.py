@@ -10,12 +10,13 @@ implicit Newmark. Units are SI: s, m, kg, N, N m, rad; speeds in rpm.
 
 from ._gearcore import SolverError
 from .cepstrum import cepstral_edit, complex_cepstrum, inverse_complex_cepstrum, lifter, power_cepstrum, real_cepstrum
-from .condition_indicators import indicators
 from .decimation import antialias_taps
+from .diagnosis import Diagnosis, Indicators, diagnose, indicators
 from .defects import DistributedDefect, LocalizedDefect, tooth_factors
 from .gear import GearPair
 from .hdf5 import StoredRun, read_run
 from .integration import newmark
+from .loads import PumpTorque
 from .readings import (
     GearFrequencies,
     PeakReading,
@@ -31,28 +32,56 @@ from .stiffness import FourierStiffness, RectangularStiffness, mesh_stiffness
 from .streaming import simulate_chunks
 from .sweeps import SweepResult, grid, sweep
 from .welch import Welch, WelchAccumulator, WelchSpectrum
+from .synchronous import (
+    ConditionMetrics,
+    SynchronousAverage,
+    condition_metrics,
+    difference_signal,
+    regular_signal,
+    residual_signal,
+    tsa,
+)
 
 __version__ = "0.1.0"
 
+
+
+def __getattr__(name: str):
+    # gearcore.plot imports matplotlib: load it on first use, so that `import gearcore` does not.
+    if name == "plot":
+        import importlib
+
+        return importlib.import_module(".plot", __name__)
+    raise AttributeError(f"module 'gearcore' has no attribute {name!r}")
+
+
 __all__ = [
+    "ConditionMetrics",
+    "Diagnosis",
     "DistributedDefect",
     "FourierStiffness",
     "GearFrequencies",
     "GearPair",
+    "Indicators",
     "LocalizedDefect",
     "PeakReading",
+    "PumpTorque",
     "RectangularStiffness",
     "SimulationResult",
     "SolverError",
     "StoredRun",
     "SweepResult",
+    "SynchronousAverage",
     "Welch",
     "WelchAccumulator",
     "WelchSpectrum",
     "antialias_taps",
     "cepstral_edit",
     "complex_cepstrum",
+    "condition_metrics",
     "default_substeps",
+    "diagnose",
+    "difference_signal",
     "gear_frequencies",
     "grid",
     "indicators",
@@ -66,11 +95,14 @@ __all__ = [
     "rahmonic_amplitudes",
     "read_run",
     "real_cepstrum",
+    "regular_signal",
+    "residual_signal",
     "sideband_amplitudes",
     "simulate",
     "simulate_chunks",
     "strongest_period",
     "sweep",
     "tooth_factors",
+    "tsa",
     "zoom_spectrum",
 ]

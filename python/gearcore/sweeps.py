@@ -5,7 +5,7 @@ A case is a mapping of :func:`gearcore.simulate` arguments (``speed_rpm``, ``tor
 ``tooth``, ``gear`` ("pinion" or "wheel") and ``defect`` ("localized", the default, a
 ``DistributedDefect`` on all teeth for "distributed", or ``DistributedDefect.half_sine`` from
 ``tooth`` for "half_sine"); severity 0 means healthy. ``label`` names the case (default: its
-defect). Each case gives the :func:`gearcore.indicators` of its record, and optionally time
+defect). Each case gives the condition indicators (:mod:`gearcore.condition_indicators`) of its record, and optionally time
 histories (``signals``) and a Welch spectrum.
 
 Local runs use threads: the kernels release the GIL and hold it for none of the integration,
