@@ -17,6 +17,7 @@ from .gear import GearPair
 from .hdf5 import StoredRun, read_run
 from .integration import newmark
 from .loads import PumpTorque
+from .periodic import SteadyState, steady_state
 from .readings import (
     GearFrequencies,
     PeakReading,
@@ -69,6 +70,7 @@ __all__ = [
     "RectangularStiffness",
     "SimulationResult",
     "SolverError",
+    "SteadyState",
     "StoredRun",
     "SweepResult",
     "SynchronousAverage",
@@ -100,6 +102,7 @@ __all__ = [
     "sideband_amplitudes",
     "simulate",
     "simulate_chunks",
+    "steady_state",
     "strongest_period",
     "sweep",
     "tooth_factors",

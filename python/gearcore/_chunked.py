@@ -39,6 +39,15 @@ ELASTIC = ("q", "velocity", "acceleration", "stiffness", "mesh_force")
 TORSIONAL = ELASTIC + ("theta1", "theta2", "omega1", "omega2")
 
 
+def damping_coefficients(pair: GearPair, stiffness: Stiffness, damping_ratio: float, damping: str) -> tuple[float, float]:
+    """(constant, proportional) parts of the mesh damping c(k) = constant + proportional k, in
+    N s/m and s, for the damping ratio at the mean stiffness (module docstring of simulation)."""
+    m_e, k_m = pair.equivalent_mass, stiffness.mean
+    if damping == "proportional":
+        return 0.0, 2.0 * damping_ratio * math.sqrt(m_e / k_m)
+    return 2.0 * damping_ratio * math.sqrt(k_m * m_e), 0.0
+
+
 def default_substeps(pair: GearPair, stiffness: Stiffness, fs: float) -> int:
     """Internal steps per output sample so that the fastest local natural frequency,
     sqrt(k_max / m_e) / 2 pi, gets :data:`STEPS_PER_NATURAL_PERIOD` steps per period."""
@@ -68,6 +77,7 @@ class ChunkedRun:
         beta: float,
         threads: int = 1,
         method: str = "newmark",
+        start: str = "static",
     ) -> None:
         if not isinstance(pair, GearPair):
             raise TypeError(f"pair: expected a GearPair, got {type(pair).__name__}")
@@ -100,10 +110,10 @@ class ChunkedRun:
 
         self.timeline = stiffness.timeline(pair, self.speed_rpm, defects)
         m_e, k_m = pair.equivalent_mass, stiffness.mean
-        if damping == "proportional":
-            self.c_constant, self.c_proportional = 0.0, 2.0 * self.damping_ratio * math.sqrt(m_e / k_m)
-        else:
-            self.c_constant, self.c_proportional = 2.0 * self.damping_ratio * math.sqrt(k_m * m_e), 0.0
+        self.c_constant, self.c_proportional = damping_coefficients(pair, stiffness, self.damping_ratio, damping)
+        self.start = _validate.choice("start", start, ("static", "periodic"))
+        if start == "periodic" and discard is None:
+            discard = 0.0  # no start-up transient to drop
         if discard is None:
             k_low = stiffness.k_min * min(np.min(f) for f in tooth_factors(pair, defects))
             decay = (self.c_constant + self.c_proportional * k_low) / (2.0 * m_e)
@@ -131,8 +141,14 @@ class ChunkedRun:
         self.names = ELASTIC if model == "elastic" else TORSIONAL
         #: Samples advanced so far (the run stands at t = sample / fs).
         self.sample = 0
-        if model == "elastic":
-            self._state: tuple = (0, q0, 0.0)
+        if start == "periodic":
+            if model != "elastic" or callable(torque) or isinstance(stiffness, FourierStiffness):
+                raise ValueError("start: 'periodic' needs the elastic model, RectangularStiffness and a constant torque")
+            u0, v0, _, _ = _gearcore.periodic_state(self.timeline, m_e, self.c_constant, self.c_proportional,
+                                                     float(first[0]) / self.r1)
+            self._state: tuple = (0, u0, v0)
+        elif model == "elastic":
+            self._state = (0, q0, 0.0)
         else:
             j1, j2 = pair.inertia1, pair.inertia2
             assert j1 is not None and j2 is not None

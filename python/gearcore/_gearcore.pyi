@@ -15,6 +15,7 @@ __all__ = [
     "integrate_sdof",
     "inverse_complex_cepstrum",
     "lifter",
+    "periodic_state",
     "periodogram",
     "power_cepstrum",
     "real_cepstrum",
@@ -32,6 +33,7 @@ class RectangularMesh:
     ) -> "RectangularMesh": ...
     def stiffness_at(self, t: _F64) -> _F64: ...
     def segment_start(self, j: int) -> float: ...
+    def period_segments(self) -> int: ...
 
 @final
 class FourierMesh:
@@ -100,3 +102,11 @@ def lifter(c: _F64, dt: float, bands: list[tuple[float, int, float]], keep_below
 def cepstral_edit(
     x: _F64, dt: float, bands: list[tuple[float, int, float]], keep_below: Optional[float], floor: float
 ) -> _F64: ...
+
+def periodic_state(
+    stiffness: Union[RectangularMesh, float],
+    mass: float,
+    damping_constant: float,
+    damping_proportional: float,
+    force: float,
+) -> tuple[float, float, npt.NDArray[np.complex128], float]: ...

@@ -40,14 +40,14 @@ PathLike = Union[str, "os.PathLike[str]"]
 def simulate(pair: GearPair = ..., stiffness: Stiffness = ..., defects: Sequence[Defect] = ..., speed_rpm: float = ...,
              torque: Torque = ..., damping_ratio: float = ..., damping: str = ..., duration: float = ...,
              fs: float = ..., substeps: Optional[int] = ..., model: str = ..., discard: Optional[float] = ...,
-             gamma: float = ..., beta: float = ..., threads: int = ..., *, method: str = ..., decimate: int = ..., antialias: bool = ...,
+             gamma: float = ..., beta: float = ..., threads: int = ..., *, method: str = ..., start: str = ..., decimate: int = ..., antialias: bool = ...,
              noise: Optional[Mapping[str, float]] = ..., seed: Optional[int] = ..., spectrum: Optional[Welch] = ...,
              out: None = ..., progress: bool = ...) -> SimulationResult: ...
 @overload
 def simulate(pair: GearPair = ..., stiffness: Stiffness = ..., defects: Sequence[Defect] = ..., speed_rpm: float = ...,
              torque: Torque = ..., damping_ratio: float = ..., damping: str = ..., duration: float = ...,
              fs: float = ..., substeps: Optional[int] = ..., model: str = ..., discard: Optional[float] = ...,
-             gamma: float = ..., beta: float = ..., threads: int = ..., *, method: str = ..., decimate: int = ..., antialias: bool = ...,
+             gamma: float = ..., beta: float = ..., threads: int = ..., *, method: str = ..., start: str = ..., decimate: int = ..., antialias: bool = ...,
              noise: Optional[Mapping[str, float]] = ..., seed: Optional[int] = ..., spectrum: Optional[Welch] = ...,
              out: PathLike, progress: bool = ...) -> StoredRun: ...
 
@@ -70,6 +70,7 @@ def simulate(
     threads: int = 1,
     *,
     method: str = "newmark",
+    start: str = "static",
     decimate: int = 1,
     antialias: bool = True,
     noise: Optional[Mapping[str, float]] = None,
@@ -126,6 +127,12 @@ def simulate(
         samples) and so needs no substeps (default 1). Exact is the better choice whenever a
         reference or the highest accuracy per cost is wanted; Newmark reproduces the paper and
         the codes that use it. Elastic model with RectangularStiffness only.
+    start : {"static", "periodic"}
+        The initial state: the static deflection at rest (the paper's, followed by a start-up
+        transient that ``discard`` drops), or the periodic steady state found directly from the
+        exact one-period map (:func:`gearcore.steady_state`), which has no transient, so
+        ``discard`` defaults to 0 (with Newmark steps, what remains is of the size of
+        Newmark's error). Elastic model, RectangularStiffness and a constant torque.
     decimate : int
         Output decimation: keep one sample of the grid ``fs`` in ``decimate``, so the output
         rate is fs / decimate (default 1: every sample). Unlike a lower ``fs`` with more
@@ -179,13 +186,13 @@ def simulate(
     (2000.0, 200)
     """
     run = ChunkedRun(pair, stiffness, defects, speed_rpm, torque, damping_ratio, damping, duration, fs, substeps,
-                     model, discard, gamma, beta, threads, method)
+                     model, discard, gamma, beta, threads, method, start)
     stream = Stream(run, decimate, antialias, noise, seed, None)
     if out is None:
         return run_in_memory(stream, spectrum, progress)
     parameters = dict(pair=run.pair, stiffness=run.stiffness_model, defects=run.defects, speed_rpm=run.speed_rpm,
                       torque=torque, damping_ratio=run.damping_ratio, damping=run.damping, duration=duration,
                       fs=run.fs, substeps=run.substeps, model=run.model, discard=run.n_discard / run.fs,
-                      gamma=run.gamma, beta=run.beta, threads=run.threads, method=run.method, decimate=stream.decimate, antialias=stream.antialias,
+                      gamma=run.gamma, beta=run.beta, threads=run.threads, method=run.method, start=run.start, decimate=stream.decimate, antialias=stream.antialias,
                       noise=stream.noise, seed=stream.seed)
     return write_run(out, stream, accumulator_for(stream, spectrum), parameters, progress)

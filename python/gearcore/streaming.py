@@ -126,6 +126,7 @@ def simulate_chunks(
     threads: int = 1,
     *,
     method: str = "newmark",
+    start: str = "static",
     decimate: int = 1,
     antialias: bool = True,
     noise: Optional[Mapping[str, float]] = None,
@@ -143,7 +144,7 @@ def simulate_chunks(
     Parameters
     ----------
     pair, stiffness, defects, speed_rpm, torque, damping_ratio, damping, duration, fs, \
-substeps, model, discard, gamma, beta, threads, method, decimate, antialias, noise, seed, progress
+substeps, model, discard, gamma, beta, threads, method, start, decimate, antialias, noise, seed, progress
         As for :func:`gearcore.simulate`.
     chunk_samples : int, optional
         Output samples per chunk (the last may be shorter). Default: sized so that each
@@ -166,7 +167,7 @@ substeps, model, discard, gamma, beta, threads, method, decimate, antialias, noi
     True
     """
     run = ChunkedRun(pair, stiffness, defects, speed_rpm, torque, damping_ratio, damping, duration, fs, substeps,
-                     model, discard, gamma, beta, threads, method)
+                     model, discard, gamma, beta, threads, method, start)
     stream = Stream(run, decimate, antialias, noise, seed, chunk_samples)
     return _results(stream, progress)
 

@@ -39,7 +39,7 @@ from .welch import Welch
 
 #: simulate() arguments a case may set.
 SIMULATE_KEYS = ("pair", "stiffness", "defects", "speed_rpm", "torque", "damping_ratio", "damping", "duration", "fs",
-                 "substeps", "model", "discard", "gamma", "beta", "method", "decimate", "antialias", "noise", "seed")
+                 "substeps", "model", "discard", "gamma", "beta", "method", "start", "decimate", "antialias", "noise", "seed")
 #: Shortcuts for one defect.
 DEFECT_KEYS = ("severity", "tooth", "gear", "defect")
 

@@ -11,6 +11,8 @@ use crate::mesh_stiffness::{self as ms, Timeline};
 use crate::newmark::ndof::{self, MeshCoupling, Ndof, NdofOutput, NdofState};
 use crate::newmark::sdof::{self, Damping, Method, Sdof, SdofOutput, SdofState};
 use crate::newmark::parallel::integrate_overlapped;
+use crate::newmark::periodic;
+use numpy::Complex64;
 use crate::newmark::{Grid, Position, Scheme};
 
 /// RectangularMesh(k_max, k_min, contact_ratio, mesh_period, pinion, wheel)
@@ -45,6 +47,11 @@ impl RectangularMesh {
     /// Start time of segment j (s): segment 2n is cycle n's double contact, 2n + 1 its single.
     fn segment_start(&self, j: u64) -> f64 {
         self.0.segment_start(j)
+    }
+
+    /// Segments in one period of the stiffness pattern (2 per mesh cycle).
+    fn period_segments(&self) -> u64 {
+        self.0.period_segments()
     }
 }
 
@@ -323,4 +330,34 @@ fn run_ndof<T: Timeline>(
     let mut state = NdofState::new(system, timeline, grid, step, u, v)?;
     ndof::integrate(system, scheme, timeline, grid, &mut state, n_out, out)?;
     Ok(state)
+}
+
+/// periodic_state(stiffness, mass, damping_constant, damping_proportional, force)
+///
+/// The periodic steady state (u, v) at t = 0 of `m q'' + c(k) q' + k(t) q = F` under the
+/// constant load F, from the exact map over one period of the stiffness pattern, with the
+/// Floquet multipliers (a complex array) and their largest modulus.
+#[pyfunction]
+#[pyo3(signature = (stiffness, mass, damping_constant, damping_proportional, force))]
+pub fn periodic_state<'py>(
+    py: Python<'py>,
+    stiffness: &Bound<'py, PyAny>,
+    mass: f64,
+    damping_constant: f64,
+    damping_proportional: f64,
+    force: f64,
+) -> PyResult<(f64, f64, Bound<'py, PyArray1<Complex64>>, f64)> {
+    let stiffness = StiffnessArg::extract(stiffness)?;
+    let state = detached(py, move || {
+        let load = [force];
+        crate::error::check_finite("force", &load)?;
+        let system = Sdof { mass, damping: Damping::new(damping_constant, damping_proportional)?, force: Force::Constant(&load) };
+        match &stiffness {
+            StiffnessArg::Rectangular(mesh) => periodic::periodic_state(&system, mesh),
+            StiffnessArg::Constant(k) => periodic::periodic_state(&system, &ms::ConstantStiffness(*k)),
+            StiffnessArg::Fourier(_) => Err(GearError::invalid("stiffness", "a RectangularMesh or a constant")),
+        }
+    })?;
+    let multipliers: Vec<Complex64> = state.multipliers.iter().map(|&(re, im)| Complex64::new(re, im)).collect();
+    Ok((state.u, state.v, multipliers.into_pyarray(py), state.spectral_radius))
 }

@@ -58,7 +58,7 @@ where
 #[pymodule]
 mod _gearcore {
     #[pymodule_export]
-    use super::dynamics::{integrate_ndof, integrate_sdof, FourierMesh, RectangularMesh};
+    use super::dynamics::{integrate_ndof, integrate_sdof, periodic_state, FourierMesh, RectangularMesh};
     #[pymodule_export]
     use super::spectral::{cepstral_edit, complex_cepstrum, inverse_complex_cepstrum, lifter, periodogram, power_cepstrum, real_cepstrum, zoom_fft};
     #[pymodule_export]

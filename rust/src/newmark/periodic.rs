@@ -64,7 +64,9 @@ pub fn periodic_state<T: Timeline>(system: &Sdof, timeline: &T) -> Result<Period
         [(trace / 2.0, r), (trace / 2.0, -r)]
     };
     let spectral_radius = multipliers.iter().fold(0.0f64, |m, (re, im)| m.max(re.hypot(*im)));
-    if !(det.abs() > 1e-14) || spectral_radius >= 1.0 {
+    // Undamped, the multipliers lie on the unit circle and rounding may put them either side.
+    let undamped = system.damping.at(timeline.lowest_stiffness()) <= 0.0;
+    if undamped || !(det.abs() > 1e-14) || spectral_radius >= 1.0 - 1e-12 {
         return Err(GearError::Solver(format!(
             "no periodic steady state: the one-period map has a Floquet multiplier of modulus {spectral_radius} \
              (undamped, or parametrically unstable)"
