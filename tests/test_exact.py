@@ -63,6 +63,61 @@ def test_exact_method_options_are_checked():
     with pytest.raises(ValueError, match="method"):
         gearcore.simulate(method="rk4", duration=0.01)
     with pytest.raises(ValueError, match="method"):
-        gearcore.simulate(method="exact", model="torsional", duration=0.01)
-    with pytest.raises(ValueError, match="method"):
         gearcore.simulate(method="exact", stiffness=gearcore.FourierStiffness(), duration=0.01)
+
+
+def test_exact_torsional_model_gives_the_exact_elastic_mode():
+    defects = [gearcore.LocalizedDefect("pinion", 4, 0.3)]
+    elastic = gearcore.simulate(defects=defects, method="exact", duration=0.05)
+    torsional = gearcore.simulate(defects=defects, method="exact", model="torsional", duration=0.05)
+    assert np.abs(torsional.q - elastic.q).max() < 1e-10 * elastic.static_deflection
+
+
+def van_loan_steps(m, c, k, f, dt, u0, v0):
+    """x_{n+1} = Phi x_n + Gamma0 f_n + Gamma1 (f_{n+1} - f_n), from scipy.linalg.expm."""
+    from scipy.linalg import expm, solve
+
+    n = m.shape[0]
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-solve(m, k), -solve(m, c)]])
+    g = np.vstack([np.zeros((n, n)), np.linalg.inv(m)])
+    z = np.zeros((4 * n, 4 * n))
+    z[:2 * n, :2 * n], z[:2 * n, 2 * n:3 * n], z[2 * n:3 * n, 3 * n:] = a * dt, g * dt, np.eye(n) * dt
+    e = expm(z)
+    phi, gamma0, gamma1 = e[:2 * n, :2 * n], e[:2 * n, 2 * n:3 * n], e[:2 * n, 3 * n:] / dt
+    x = np.concatenate([u0, v0])
+    states = [x]
+    for i in range(f.shape[0] - 1):
+        x = phi @ x + gamma0 @ f[i] + gamma1 @ (f[i + 1] - f[i])
+        states.append(x)
+    return np.array(states)
+
+
+def test_propagate_matches_scipy_expm_steps_on_random_stable_systems():
+    rng = np.random.default_rng(7)
+    for n in (1, 2, 3, 6):
+        q = rng.normal(size=(n, n))
+        m = q @ q.T + n * np.eye(n)
+        s = rng.normal(size=(n, n))
+        k = 1e4 * (s @ s.T + np.eye(n))
+        c = 0.02 * k + 0.5 * m
+        t = np.arange(400) * 1e-3
+        f = np.column_stack([np.sin(2 * np.pi * (3 + i) * t) for i in range(n)])
+        u0, v0 = rng.normal(size=n) * 1e-3, rng.normal(size=n) * 1e-2
+        u, v, a = gearcore.propagate(m, c, k, f, 1e-3, u0=u0, v0=v0)
+        reference = van_loan_steps(m, c, k, f, 1e-3, u0, v0)
+        scale = np.abs(reference).max(axis=0)
+        assert np.all(np.abs(u - reference[:, :n]) <= 1e-10 * scale[:n]), n
+        assert np.all(np.abs(v - reference[:, n:]) <= 1e-10 * scale[n:]), n
+        # and the acceleration is that of equilibrium
+        assert np.allclose(a @ m.T, f - v @ c.T - u @ k.T, rtol=0, atol=1e-9 * np.abs(f).max())
+
+
+def test_propagate_one_dof_equals_the_closed_form_and_newmark_converges_to_it():
+    w, zeta = 2 * np.pi * 5.0, 0.03
+    t = np.linspace(0.0, 1.0, 201)
+    u, _, _ = gearcore.propagate(1.0, 2 * zeta * w, w * w, np.zeros(t.size), t[1], u0=1.0)
+    wd = w * np.sqrt(1 - zeta**2)
+    closed = np.exp(-zeta * w * t) * (np.cos(wd * t) + zeta * w / wd * np.sin(wd * t))
+    assert np.abs(u - closed).max() < 1e-12
+    with pytest.raises(ValueError, match="k"):
+        gearcore.propagate(1.0, 0.0, 0.0, np.zeros(3), 0.1)

@@ -15,7 +15,7 @@ from .diagnosis import Diagnosis, Indicators, diagnose, indicators
 from .defects import DistributedDefect, LocalizedDefect, tooth_factors
 from .gear import GearPair
 from .hdf5 import StoredRun, read_run
-from .integration import newmark
+from .integration import newmark, propagate
 from .loads import PumpTorque
 from .periodic import SteadyState, steady_state
 from .readings import (
@@ -93,6 +93,7 @@ __all__ = [
     "newmark",
     "order_axis",
     "power_cepstrum",
+    "propagate",
     "power_spectrum",
     "rahmonic_amplitudes",
     "read_run",

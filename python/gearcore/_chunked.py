@@ -96,8 +96,8 @@ class ChunkedRun:
         if model == "torsional" and isinstance(stiffness, FourierStiffness):
             raise ValueError("stiffness: the torsional model needs RectangularStiffness (FourierStiffness is elastic only)")
         self.method = _validate.choice("method", method, ("newmark", "exact"))
-        if method == "exact" and (model != "elastic" or isinstance(stiffness, FourierStiffness)):
-            raise ValueError("method: 'exact' is available for the elastic model with RectangularStiffness")
+        if method == "exact" and isinstance(stiffness, FourierStiffness):
+            raise ValueError("method: 'exact' needs RectangularStiffness (a piecewise-constant stiffness)")
         if substeps is None:
             # The exact steps have no discretisation error: one per sample is as good as many.
             substeps = 1 if method == "exact" else default_substeps(pair, stiffness, fs)
@@ -195,7 +195,7 @@ class ChunkedRun:
             loads = np.outer(torques, [1.0, self.r2 / self.r1])  # (T1, T2 = T1 r2 / r1)
             angles, rates, accels, k, self._state = _gearcore.integrate_ndof(
                 self.timeline, self._mass, zeros, zeros, self._direction, self.c_constant, self.c_proportional,
-                loads, interval, step=step, u=u, v=v, **common)
+                loads, interval, step=step, u=u, v=v, method=self.method, **common)
             # Elementwise rather than a matrix product, whose rounding may depend on the
             # number of rows: chunked and one-shot runs must agree bit for bit.
             r1, r2 = self.r1, self.r2

@@ -82,6 +82,7 @@ def integrate_ndof(
     gamma: float = 0.5,
     beta: float = 0.25,
     force_first: int = 0,
+    method: str = "newmark",
 ) -> tuple[_F64, _F64, _F64, _F64, tuple[int, list[float], list[float], list[float]]]: ...
 
 # Spectral kernels (rust/src/bindings/spectral.rs): signals are C-contiguous (rows, n) arrays.

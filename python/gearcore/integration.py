@@ -1,4 +1,5 @@
-"""Newmark integration of users' own linear models, on the same Rust kernels as :func:`simulate`."""
+"""Integration of users' own linear models, on the same Rust kernels as :func:`simulate`:
+:func:`newmark` (implicit Newmark) and :func:`propagate` (the exact solution over each step)."""
 
 from __future__ import annotations
 
@@ -52,12 +53,48 @@ def newmark(
     >>> round(float(u[1000]), 4)  # one period of a 1 Hz oscillator
     1.0
     """
+    return _integrate(m, c, k, f, dt, u0, v0, gamma, beta, "newmark")
+
+
+def propagate(
+    m: ArrayLike,
+    c: ArrayLike,
+    k: ArrayLike,
+    f: np.ndarray,
+    dt: float,
+    u0: ArrayLike = 0.0,
+    v0: ArrayLike = 0.0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Integrate ``m u'' + c u' + k u = f(t)`` exactly over each step, for a load linear in
+    time between the samples of ``f``.
+
+    The exact sibling of :func:`newmark`, with the same arguments and results: for one degree
+    of freedom the closed-form damped oscillator (k > 0), for matrices the matrix exponential
+    of the first-order system (scaling and squaring with the degree-13 Pade approximant,
+    Higham 2005, as scipy.linalg.expm), computed once and reused for every step. There is no
+    discretisation error for a constant load; a load that is not linear between samples is
+    approximated to second order in the step.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> u, v, a = propagate(1.0, 0.0, 4.0 * np.pi**2, np.zeros(11), 0.1, u0=1.0)
+    >>> round(float(u[10]), 12)  # one period of a 1 Hz oscillator, in 10 steps
+    1.0
+    """
+    return _integrate(m, c, k, f, dt, u0, v0, 0.5, 0.25, "exact")
+
+
+def _integrate(m: ArrayLike, c: ArrayLike, k: ArrayLike, f: np.ndarray, dt: float, u0: ArrayLike, v0: ArrayLike,
+               gamma: float, beta: float, method: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     dt = _validate.positive("dt", dt)
     scalar = np.ndim(m) == 0
     if scalar:
         mass = _validate.positive("m", m)
         damping = _validate.non_negative("c", c)
         stiffness = _validate.non_negative("k", k)
+        if method == "exact" and stiffness == 0.0:
+            raise ValueError("k: expected a value > 0 for propagate (the oscillator's closed form)")
         force = _validate.float_array("f", f, 1)
         n_steps = force.size - 1
         if n_steps < 1:
@@ -67,7 +104,7 @@ def newmark(
         force = np.append(force, force[-1])
         u, v, a, _, _ = _gearcore.integrate_sdof(
             stiffness, mass, damping, 0.0, force, dt, 1.0 / dt, 1, force.size - 1,
-            u=_validate.real("u0", u0), v=_validate.real("v0", v0), record_stiffness=False, gamma=gamma, beta=beta)
+            u=_validate.real("u0", u0), v=_validate.real("v0", v0), record_stiffness=False, gamma=gamma, beta=beta, method=method)
         return u, v, a
     matrices = [_validate.float_array(name, x, 2) for name, x in (("m", m), ("c", c), ("k", k))]
     n = matrices[0].shape[0]
@@ -87,5 +124,5 @@ def newmark(
     force = np.concatenate([force, force[-1:]])
     u, v, a, _, _ = _gearcore.integrate_ndof(
         0.0, *matrices, None, 0.0, 0.0, force, dt, 1.0 / dt, 1, force.shape[0] - 1,
-        u=initial[0], v=initial[1], record_stiffness=False, gamma=gamma, beta=beta)
+        u=initial[0], v=initial[1], record_stiffness=False, gamma=gamma, beta=beta, method=method)
     return u, v, a

@@ -122,11 +122,12 @@ def simulate(
         bit, so neither is the chunking then). Runs without damping stay on one thread.
     method : {"newmark", "exact"}
         How each internal step is taken: Newmark (the paper's integrator, the default), or
-        the closed-form solution of the damped oscillator over the step, which has no
+        the exact solution over the step (the closed-form damped oscillator), which has no
         discretisation error for a constant load (a sampled torque is taken as linear between
         samples) and so needs no substeps (default 1). Exact is the better choice whenever a
         reference or the highest accuracy per cost is wanted; Newmark reproduces the paper and
-        the codes that use it. Elastic model with RectangularStiffness only.
+        the codes that use it. For the torsional model the exact step is the matrix
+        exponential of the first-order system. RectangularStiffness only.
     start : {"static", "periodic"}
         The initial state: the static deflection at rest (the paper's, followed by a start-up
         transient that ``discard`` drops), or the periodic steady state found directly from the

@@ -38,6 +38,7 @@
 
 pub mod error;
 pub mod force;
+pub mod matrix_exponential;
 pub mod mesh_stiffness;
 pub mod newmark;
 pub mod spectral;

@@ -109,6 +109,15 @@ fn force_from(values: &[f64], interval: Option<f64>, first: u64, dim: usize) -> 
     }
 }
 
+/// Whether `method` names the exact propagator ("exact") rather than Newmark ("newmark").
+fn parse_method(method: &str) -> PyResult<bool> {
+    match method {
+        "newmark" => Ok(false),
+        "exact" => Ok(true),
+        _ => Err(to_py_err(GearError::invalid("method", format!("'newmark' or 'exact', got {method:?}")))),
+    }
+}
+
 type SdofResult<'py> =
     (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, (u64, f64, f64));
 
@@ -158,11 +167,7 @@ pub fn integrate_sdof<'py>(
     let arrays = [zeros(py, len)?, zeros(py, len)?, zeros(py, len)?, zeros(py, k_len)?];
     // SAFETY: the arrays were just created here and no other code holds a reference to them.
     let [uo, vo, ao, ko] = unsafe { arrays.each_ref().map(|a| a.as_slice_mut().expect("new arrays are contiguous")) };
-    let exact = match method {
-        "newmark" => false,
-        "exact" => true,
-        _ => return Err(to_py_err(GearError::invalid("method", format!("'newmark' or 'exact', got {method:?}")))),
-    };
+    let exact = parse_method(method)?;
     let end = detached(py, move || {
         let scheme = Scheme::new(gamma, beta)?;
         let method = if exact { Method::Exact } else { Method::Newmark(scheme) };
@@ -223,15 +228,16 @@ type NdofResult<'py> = (
 /// integrate_ndof(stiffness, m, c, k, mesh_direction, mesh_damping_constant,
 ///                mesh_damping_proportional, force, force_interval, fs, substeps, n_out,
 ///                step=0, u=None, v=None, record=True, record_stiffness=True, gamma=0.5,
-///                beta=0.25)
+///                beta=0.25, force_first=0, method="newmark")
 ///
-/// Newmark integration of `M u'' + (C0 + c(k) d d^T) u' + (K0 + k(t) d d^T) u = f(t)`.
+/// Integration of `M u'' + (C0 + c(k) d d^T) u' + (K0 + k(t) d d^T) u = f(t)`.
 /// `m`, `c`, `k` are (n, n); `mesh_direction` is d, (n,) or None for no mesh term; `force` is
 /// (1, n) constant or (samples, n) every `force_interval` s. Returns (u, v, a) as (n_out, n)
 /// arrays, k at the samples, and the end state (step, u, v, a); a is that of equilibrium.
-/// A sampled `force` may start with sample index `force_first`.
+/// A sampled `force` may start with sample index `force_first`. `method="exact"` steps by the
+/// matrix exponential of the first-order system instead of Newmark (gamma, beta unused).
 #[pyfunction]
-#[pyo3(signature = (stiffness, m, c, k, mesh_direction, mesh_damping_constant, mesh_damping_proportional, force, force_interval, fs, substeps, n_out, step=0, u=None, v=None, record=true, record_stiffness=true, gamma=0.5, beta=0.25, force_first=0))]
+#[pyo3(signature = (stiffness, m, c, k, mesh_direction, mesh_damping_constant, mesh_damping_proportional, force, force_interval, fs, substeps, n_out, step=0, u=None, v=None, record=true, record_stiffness=true, gamma=0.5, beta=0.25, force_first=0, method="newmark"))]
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_ndof<'py>(
     py: Python<'py>,
@@ -255,6 +261,7 @@ pub fn integrate_ndof<'py>(
     gamma: f64,
     beta: f64,
     force_first: u64,
+    method: &str,
 ) -> PyResult<NdofResult<'py>> {
     let stiffness = StiffnessArg::extract(stiffness)?;
     let n = m.shape()[0];
@@ -279,8 +286,9 @@ pub fn integrate_ndof<'py>(
     let ([uo, vo, ao], ko) = unsafe {
         (states.each_ref().map(|a| a.as_slice_mut().expect("new arrays are contiguous")), stiffness_out.as_slice_mut()?)
     };
+    let exact = parse_method(method)?;
     let end = detached(py, move || {
-        let scheme = Scheme::new(gamma, beta)?;
+        let method = if exact { Method::Exact } else { Method::Newmark(Scheme::new(gamma, beta)?) };
         let grid = Grid::new(fs, substeps)?;
         let mesh = match &direction {
             Some(direction) => Some(MeshCoupling {
@@ -301,9 +309,9 @@ pub fn integrate_ndof<'py>(
         let u0 = u.unwrap_or_else(|| vec![0.0; n]);
         let v0 = v.unwrap_or_else(|| vec![0.0; n]);
         let state = match &stiffness {
-            StiffnessArg::Rectangular(mesh) => run_ndof(&system, scheme, mesh, &grid, step, u0, v0, n_out, out)?,
+            StiffnessArg::Rectangular(mesh) => run_ndof(&system, method, mesh, &grid, step, u0, v0, n_out, out)?,
             StiffnessArg::Constant(k) => {
-                run_ndof(&system, scheme, &ms::ConstantStiffness(*k), &grid, step, u0, v0, n_out, out)?
+                run_ndof(&system, method, &ms::ConstantStiffness(*k), &grid, step, u0, v0, n_out, out)?
             }
             StiffnessArg::Fourier(_) => {
                 return Err(GearError::invalid("stiffness", "a RectangularMesh or a constant for N-DOF models"))
@@ -318,7 +326,7 @@ pub fn integrate_ndof<'py>(
 #[allow(clippy::too_many_arguments)]
 fn run_ndof<T: Timeline>(
     system: &Ndof,
-    scheme: Scheme,
+    method: Method,
     timeline: &T,
     grid: &Grid,
     step: u64,
@@ -328,7 +336,7 @@ fn run_ndof<T: Timeline>(
     out: NdofOutput,
 ) -> Result<NdofState, GearError> {
     let mut state = NdofState::new(system, timeline, grid, step, u, v)?;
-    ndof::integrate(system, scheme, timeline, grid, &mut state, n_out, out)?;
+    ndof::integrate(system, method, timeline, grid, &mut state, n_out, out)?;
     Ok(state)
 }
 

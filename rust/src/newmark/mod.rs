@@ -58,6 +58,21 @@ impl Scheme {
     }
 }
 
+/// How a step is taken: Newmark with its parameters, or the exact solution of the linear
+/// system over the step (the damped oscillator for one DOF, the matrix exponential for N),
+/// with the load linear in time between the step's ends (exact for a constant load).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Method {
+    Newmark(Scheme),
+    Exact,
+}
+
+impl From<Scheme> for Method {
+    fn from(scheme: Scheme) -> Self {
+        Method::Newmark(scheme)
+    }
+}
+
 /// Internal steps of `1 / rate` s with an output sample every `substeps` of them.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Grid {

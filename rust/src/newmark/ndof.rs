@@ -18,7 +18,8 @@ use faer::linalg::triangular_solve::{solve_lower_triangular_in_place, solve_uppe
 use faer::{Mat, MatMut, Par, Side};
 
 use super::sdof::Damping;
-use super::{cpu_has_fma, drive, Fused, Grid, MulAdd, Plain, Position, Recorder, Scheme, Stepper};
+use super::{cpu_has_fma, drive, Fused, Grid, Method, MulAdd, Plain, Position, Recorder, Scheme, Stepper};
+use crate::matrix_exponential::expm;
 use crate::error::{check_finite, GearError, Result};
 use crate::force::Force;
 use crate::mesh_stiffness::Timeline;
@@ -227,7 +228,85 @@ struct Level {
 }
 
 impl Level {
-    fn new(system: &Ndof, scheme: Scheme, mass: &Mat<f64>, k: f64, h: f64, constant: Option<&[f64]>) -> Result<Self> {
+    fn new(system: &Ndof, method: Method, mass: &Mat<f64>, k: f64, h: f64, constant: Option<&[f64]>) -> Result<Self> {
+        match method {
+            Method::Newmark(scheme) => Self::newmark(system, scheme, mass, k, h, constant),
+            Method::Exact => Ok(Self::exact(system, mass, k, h, constant)),
+        }
+    }
+
+    /// The exact step of `x' = A x + G f` with `A = [[0, I], [-M^-1 K, -M^-1 C]]` and
+    /// `G = [[0], [M^-1]]`, for a load linear over the step: from Van Loan's block exponential
+    /// `exp([[A, G, 0], [0, 0, I], [0, 0, 0]] h) = [[Phi, Gamma0, h Gamma1], ...]`,
+    /// `x1 = Phi x + Gamma0 f0 + Gamma1 (f1 - f0)`.
+    fn exact(system: &Ndof, mass: &Mat<f64>, k: f64, h: f64, constant: Option<&[f64]>) -> Self {
+        let (n, d) = (system.n, 2 * system.n);
+        let c = system.mesh_damping(k);
+        // -M^-1 K and -M^-1 C, column by column.
+        let mut accel = vec![0.0; n * d];
+        for j in 0..d {
+            let mut unit = vec![0.0; d];
+            unit[j] = 1.0;
+            let a = equilibrium_acceleration(system, mass, k, c, &unit, &vec![0.0; n]);
+            accel[j * n..(j + 1) * n].copy_from_slice(&a);
+        }
+        let mut minv = Mat::<f64>::identity(n, n);
+        for j in 0..n {
+            let mut col: Vec<f64> = (0..n).map(|i| minv[(i, j)]).collect();
+            solve(mass, &mut col);
+            for i in 0..n {
+                minv[(i, j)] = col[i];
+            }
+        }
+        let size = 2 * d;
+        // Balanced by the similarity D = diag(w, .., w, 1, ..): in rad and rad/s the blocks
+        // differ by w^2 ~ k / m ~ 1e9, and the squaring phase would amplify that imbalance.
+        let w = accel[..n * n].iter().fold(0.0f64, |m, x| m.max(x.abs())).sqrt().max(1.0 / h);
+        let scale = |i: usize| if i < n { w } else { 1.0 };
+        let z = Mat::from_fn(size, size, |i, j| {
+            let value = if i < n {
+                if j >= n && j < d && j - n == i { 1.0 } else { 0.0 }
+            } else if i < d {
+                if j < d {
+                    accel[j * n + (i - n)]
+                } else if j < d + n {
+                    minv[(i - n, j - d)]
+                } else {
+                    0.0
+                }
+            } else if i < d + n && j >= d + n && j - (d + n) == i - d {
+                1.0
+            } else {
+                0.0
+            };
+            value * h * scale(i) / scale(j)
+        });
+        let balanced = expm(&z);
+        let e = Mat::from_fn(size, size, |i, j| balanced[(i, j)] * scale(j) / scale(i));
+        let mut map = Vec::with_capacity(d * d);
+        for j in 0..d {
+            map.extend((0..d).map(|i| e[(i, j)] - if i == j { 1.0 } else { 0.0 }));
+        }
+        let (mut load0, mut load1) = (Vec::with_capacity(d * n), Vec::with_capacity(d * n));
+        for j in 0..n {
+            let gamma1 = (0..d).map(|i| e[(i, d + n + j)] / h);
+            let gamma0 = (0..d).map(|i| e[(i, d + j)]);
+            let g1: Vec<f64> = gamma1.collect();
+            load0.extend(gamma0.zip(&g1).map(|(g0, g1)| g0 - g1));
+            load1.extend_from_slice(&g1);
+        }
+        let mut constant_load = vec![0.0; d];
+        if let Some(f) = constant {
+            for (j, fj) in f.iter().enumerate() {
+                for r in 0..d {
+                    constant_load[r] += e[(r, d + j)] * fj;
+                }
+            }
+        }
+        Level { k, c, map, load0, load1, accel, constant_load }
+    }
+
+    fn newmark(system: &Ndof, scheme: Scheme, mass: &Mat<f64>, k: f64, h: f64, constant: Option<&[f64]>) -> Result<Self> {
         let (n, d) = (system.n, 2 * system.n);
         let c = system.mesh_damping(k);
         let factor = system.factor_effective(scheme, k, c, h)?;
@@ -314,7 +393,7 @@ struct Scratch {
 
 struct NdofStepper<'s, 'o> {
     system: &'s Ndof<'s>,
-    scheme: Scheme,
+    method: Method,
     h: f64,
     fused: bool,
     mass: Mat<f64>,
@@ -516,7 +595,7 @@ impl Stepper for NdofStepper<'_, '_> {
                     Force::Constant(f) => Some(f),
                     Force::Sampled { .. } => None,
                 };
-                self.levels.push(Level::new(self.system, self.scheme, &self.mass, k, self.h, constant)?);
+                self.levels.push(Level::new(self.system, self.method, &self.mass, k, self.h, constant)?);
                 self.level_of.insert(k.to_bits(), self.levels.len() - 1);
                 self.levels.len() - 1
             }
@@ -566,10 +645,29 @@ impl Stepper for NdofStepper<'_, '_> {
 
     fn step_between(&mut self, t0: f64, t1: f64) -> Result<()> {
         let (k, c) = (self.levels[self.level].k, self.levels[self.level].c);
-        let factor = self.system.factor_effective(self.scheme, k, c, t1 - t0)?;
-        let a = equilibrium_acceleration(self.system, &self.mass, k, c, &self.x, &self.force_at(t0));
-        let mut dx = vec![0.0; 2 * self.system.n];
-        step_increment(self.system, self.scheme, &factor, k, c, t1 - t0, &self.x, &a, &self.force_at(t1), &mut dx);
+        let (f0, f1) = (self.force_at(t0), self.force_at(t1));
+        let d = 2 * self.system.n;
+        let mut dx = vec![0.0; d];
+        match self.method {
+            Method::Newmark(scheme) => {
+                let factor = self.system.factor_effective(scheme, k, c, t1 - t0)?;
+                let a = equilibrium_acceleration(self.system, &self.mass, k, c, &self.x, &f0);
+                step_increment(self.system, scheme, &factor, k, c, t1 - t0, &self.x, &a, &f1, &mut dx);
+            }
+            Method::Exact => {
+                let level = Level::exact(self.system, &self.mass, k, t1 - t0, None);
+                for (j, xj) in self.x.iter().enumerate() {
+                    for r in 0..d {
+                        dx[r] += level.map[j * d + r] * xj;
+                    }
+                }
+                for i in 0..self.system.n {
+                    for r in 0..d {
+                        dx[r] += level.load0[i * d + r] * f0[i] + level.load1[i * d + r] * f1[i];
+                    }
+                }
+            }
+        }
         for (xi, dxi) in self.x.iter_mut().zip(&dx) {
             *xi += dxi;
         }
@@ -593,7 +691,7 @@ impl Stepper for NdofStepper<'_, '_> {
 /// stiffness is ignored.
 pub fn integrate<T: Timeline>(
     system: &Ndof,
-    scheme: Scheme,
+    method: impl Into<Method>,
     timeline: &T,
     grid: &Grid,
     state: &mut NdofState,
@@ -621,7 +719,7 @@ pub fn integrate<T: Timeline>(
     let scratch = Scratch { next: vec![0.0; 2 * n], odd: vec![0.0; 2 * n], load: vec![0.0; 2 * n], a: vec![0.0; n] };
     let mut stepper = NdofStepper {
         system,
-        scheme,
+        method: method.into(),
         h: grid.step_length(),
         fused: cpu_has_fma(),
         mass,
@@ -638,4 +736,53 @@ pub fn integrate<T: Timeline>(
     drive(&mut stepper, timeline, grid, &mut position, n_out)?;
     *state = stepper.state_at(position, grid.time(position.step));
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh_stiffness::RectangularMesh;
+    use crate::newmark::sdof::{self, Sdof, SdofOutput, SdofState};
+
+    const TE: f64 = 60.0 / (22.0 * 550.0);
+
+    /// The torsional model's q by the matrix exponential equals the elastic mode's by the
+    /// closed-form oscillator: two independent exact solutions of the same motion.
+    #[test]
+    fn exact_torsional_model_gives_the_exact_elastic_mode() {
+        let (r1, r2, j1, j2) = (0.020673, 0.041346, 5.7403e-5, 9.1845e-4);
+        let m_e = j1 * j2 / (j1 * r2 * r2 + j2 * r1 * r1);
+        let mu = 2.0 * 0.05 * (m_e / 4.98e7f64).sqrt();
+        let mut pinion = vec![1.0; 22];
+        pinion[1] = 0.7;
+        let mesh = RectangularMesh::new(6e7, 3e7, 1.66, TE, pinion, vec![1.0; 44]).unwrap();
+        let grid = Grid::new(20_000.0, 1).unwrap();
+        let n_out = 3000;
+        let (mass, zeros, direction, load) = ([j1, 0.0, 0.0, j2], [0.0; 4], [r1, r2], [20.0, 20.0 * r2 / r1]);
+        let system = Ndof {
+            n: 2,
+            mass: &mass,
+            damping: &zeros,
+            stiffness: &zeros,
+            mesh: Some(MeshCoupling { direction: &direction, damping: Damping::new(0.0, mu).unwrap() }),
+            force: Force::Constant(&load),
+        };
+        let f = 20.0 / r1;
+        let q0 = f / 6e7 * 0.85;
+        let theta0 = vec![q0 * m_e * r1 / j1, q0 * m_e * r2 / j2];
+        let mut state = NdofState::new(&system, &mesh, &grid, 0, theta0, vec![0.0; 2]).unwrap();
+        let mut angles = vec![0.0; 2 * n_out];
+        integrate(&system, Method::Exact, &mesh, &grid, &mut state, n_out, NdofOutput { u: &mut angles, ..Default::default() }).unwrap();
+
+        let force = [f];
+        let elastic = Sdof { mass: m_e, damping: Damping::new(0.0, mu).unwrap(), force: Force::Constant(&force) };
+        let mut one = SdofState::new(&mesh, &grid, 0, q0, 0.0).unwrap();
+        let mut q = vec![0.0; n_out];
+        sdof::integrate(&elastic, Method::Exact, &mesh, &grid, &mut one, n_out, SdofOutput { u: &mut q, ..Default::default() }).unwrap();
+        let scale = f / 4.98e7;
+        for i in 0..n_out {
+            let q2 = r1 * angles[2 * i] + r2 * angles[2 * i + 1];
+            assert!((q2 - q[i]).abs() < 1e-11 * scale, "sample {i}: {q2} vs {}", q[i]);
+        }
+    }
 }

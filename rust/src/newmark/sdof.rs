@@ -9,6 +9,7 @@
 
 use std::collections::HashMap;
 
+pub use super::Method;
 use super::{cpu_has_fma, drive, Fused, Grid, MulAdd, Plain, Position, Recorder, Scheme, Stepper};
 use crate::error::{check_non_negative, check_positive, GearError, Result};
 use crate::force::Force;
@@ -82,21 +83,6 @@ impl SdofOutput<'_> {
             }
         }
         Ok(())
-    }
-}
-
-/// How a step is taken: Newmark with its parameters, or the exact solution of the damped
-/// oscillator over the step, with the load linear in time between the step's ends (exact for
-/// a constant load; second order in the load's curvature for a sampled one).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Method {
-    Newmark(Scheme),
-    Exact,
-}
-
-impl From<Scheme> for Method {
-    fn from(scheme: Scheme) -> Self {
-        Method::Newmark(scheme)
     }
 }
 
