@@ -70,6 +70,13 @@ def newmark_cases(quick: bool) -> list[tuple[str, int, dict[str, Optional[Callab
             "gearcore 1 thread": lambda n=n: peers.gearcore_sdof(n, fs),
             "numba": (lambda a=args: peers.newmark_sdof_numba(*a)) if peers.numba else None,
         }))
+    for n in sizes[1:]:
+        args = peers.sdof_args(n, fs)
+        cases.append(("SDOF exact propagator, healthy", n, {
+            "gearcore": lambda n=n: peers.gearcore_sdof(n, fs, method="exact"),
+            "gearcore Newmark": lambda n=n: peers.gearcore_sdof(n, fs),
+            "numba": (lambda a=args: peers.newmark_sdof_numba(*a)) if peers.numba else None,
+        }))
     for n in ([10**4] if quick else [10**4, 10**6]):
         args = peers.torsional_args(n, fs)
         cases.append(("2-DOF torsional Newmark", n, {
@@ -101,21 +108,25 @@ def cepstrum_cases(quick: bool) -> list[tuple[str, int, dict[str, Optional[Calla
     return cases
 
 
-def matched_accuracy_case(duration: float = 0.1, fs: float = 20_000.0, target: float = 1e-3):
+def matched_accuracy_case(target: float, duration: float = 0.1, fs: float = 20_000.0):
     """The paper's case over `duration`, each method at the cheapest setting whose q is within
-    `target` of the static deflection of a very fine run."""
+    `target` of the static deflection of the exact solution (gearcore's exact propagator, which
+    agrees with solve_ivp at rtol 1e-13 to 1e-10: tests/test_exact.py)."""
     static = peers.F / peers.STIFFNESS.mean
-    reference = gearcore.simulate(duration=duration, fs=fs, substeps=4000, discard=0.0).q
+    reference = gearcore.simulate(duration=duration, fs=fs, method="exact", discard=0.0).q
     error = lambda q: np.abs(q - reference).max() / static  # noqa: E731
     impls: dict[str, Optional[Callable[[], object]]] = {}
     notes = []
-    for substeps in (2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64):
+    exact = lambda: gearcore.simulate(duration=duration, fs=fs, method="exact", discard=0.0).q  # noqa: E731
+    impls["gearcore"] = exact
+    notes.append("gearcore exact 1 step per sample")
+    for substeps in (2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048):
         run = lambda s=substeps: gearcore.simulate(duration=duration, fs=fs, substeps=s, discard=0.0).q  # noqa: E731
         if error(run()) <= target:
-            impls["gearcore"] = run
-            notes.append(f"gearcore {substeps} substeps")
+            impls["gearcore Newmark"] = run
+            notes.append(f"gearcore Newmark {substeps} substeps")
             break
-    if peers.numba:
+    if peers.numba and target >= 1e-4:
         for factor in (8, 16, 32, 64, 128, 256, 512, 1024):
             n = round(duration * fs) * factor
             args = peers.sdof_args(n, fs * factor)
@@ -125,7 +136,7 @@ def matched_accuracy_case(duration: float = 0.1, fs: float = 20_000.0, target: f
                 notes.append(f"numba {factor} steps per sample")
                 break
     for method in ("DOP853", "LSODA", "Radau"):
-        for rtol in (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9):
+        for rtol in (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11):
             run = lambda m=method, r=rtol: peers.solve_ivp_piecewise(m, r, duration, fs)  # noqa: E731
             if error(run()) <= target:
                 impls[f"solve_ivp {method}"] = run
@@ -139,8 +150,11 @@ def main() -> int:
     parser.add_argument("--quick", action="store_true", help="small sizes only")
     args = parser.parse_args()
     cases = newmark_cases(args.quick) + cepstrum_cases(args.quick)
-    matched, notes = matched_accuracy_case()
-    cases.append(matched)
+    notes = []
+    for target in (1e-3, 1e-6):
+        matched, note = matched_accuracy_case(target)
+        cases.append(matched)
+        notes.append(f"error {target:g}: {note}")
     print(f"gearcore {gearcore.__version__} on {cpu_model()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
           f"numpy {np.__version__}" + (f", numba {peers.numba.__version__}" if peers.numba else ""))
     print()
@@ -155,7 +169,7 @@ def main() -> int:
             per = f" ({elapsed / size * 1e9:.1f} ns/step)" if "Newmark" in name else ""
             print(f"| {name} | {size:,} | {impl} | {elapsed * 1e3:.2f} ms{per} | {elapsed / base:.1f} |")
     print()
-    print(f"Matched accuracy settings: {notes}.")
+    print("Matched accuracy settings: " + " / ".join(notes) + ".")
     return 0
 
 

@@ -148,11 +148,12 @@ def sdof_args(n, fs, defects=()):
     return (double, single, STIFFNESS.contact_ratio - 1.0, MESH_PERIOD, M_E, MU, F, 1.0 / fs, n, F / double[0])
 
 
-def gearcore_sdof(n, fs, defects=(), threads=1):
+def gearcore_sdof(n, fs, defects=(), threads=1, method="newmark"):
     timeline = STIFFNESS.timeline(PAIR, SPEED, defects)
     u0 = F / timeline.stiffness_at(np.zeros(1))[0]
     u, v, a, _, _ = gearcore._gearcore.integrate_sdof(
-        timeline, M_E, 0.0, MU, np.array([F]), None, fs, 1, n, u=u0, record_stiffness=False, threads=threads)
+        timeline, M_E, 0.0, MU, np.array([F]), None, fs, 1, n, u=u0, record_stiffness=False, threads=threads,
+        method=method)
     return u, v, a
 
 
