@@ -121,3 +121,9 @@ def test_propagate_one_dof_equals_the_closed_form_and_newmark_converges_to_it():
     assert np.abs(u - closed).max() < 1e-12
     with pytest.raises(ValueError, match="k"):
         gearcore.propagate(1.0, 0.0, 0.0, np.zeros(3), 0.1)
+
+
+def test_exact_runs_cut_into_chunks_equal_one_run_bit_for_bit():
+    chunks = gearcore.simulate_chunks(method="exact", duration=0.3, chunk_samples=777)
+    whole = gearcore.simulate(method="exact", duration=0.3)
+    assert np.array_equal(np.concatenate([c.q for c in chunks]), whole.q)
