@@ -54,14 +54,7 @@ def signals(name: str, x: Any, axis: Any) -> Signals:
     NaN and infinity are left to the kernels, which report them naming ``x`` without the
     extra pass and temporary array that a check here would cost.
     """
-    try:
-        array = np.asarray(x)
-    except Exception as exc:  # numpy raises several types for ragged or odd input
-        raise TypeError(f"{name}: expected an array of numbers ({exc})") from None
-    if array.dtype == object or not (np.issubdtype(array.dtype, np.number) or array.dtype == bool):
-        raise TypeError(f"{name}: expected an array of real numbers, got dtype {array.dtype}")
-    if np.iscomplexobj(array):
-        raise TypeError(f"{name}: expected real numbers, got complex values")
+    array = _validate.real_array(name, x)
     if array.ndim == 0:
         raise ValueError(f"{name}: expected an array of samples, got a scalar")
     if isinstance(axis, bool) or not isinstance(axis, numbers.Integral):

@@ -49,8 +49,8 @@ def choice(name: str, value: Any, options: Iterable[str]) -> str:
     return str(value)
 
 
-def float_array(name: str, value: Any, ndim: int | tuple[int, ...]) -> np.ndarray:
-    """A C-contiguous float64 array of the given dimension(s), finite and non-empty."""
+def real_array(name: str, value: Any) -> np.ndarray:
+    """``value`` as a numpy array of real numbers (any shape), or a TypeError naming it."""
     try:
         array = np.asarray(value)
     except Exception as exc:  # numpy raises several types for ragged or odd input
@@ -59,6 +59,12 @@ def float_array(name: str, value: Any, ndim: int | tuple[int, ...]) -> np.ndarra
         raise TypeError(f"{name}: expected an array of real numbers, got dtype {array.dtype}")
     if np.iscomplexobj(array):
         raise TypeError(f"{name}: expected real numbers, got complex values")
+    return array
+
+
+def float_array(name: str, value: Any, ndim: int | tuple[int, ...]) -> np.ndarray:
+    """A C-contiguous float64 array of the given dimension(s), finite and non-empty."""
+    array = real_array(name, value)
     ndims = (ndim,) if isinstance(ndim, int) else ndim
     if array.ndim not in ndims:
         raise ValueError(f"{name}: expected an array with {' or '.join(map(str, ndims))} dimension(s), got shape {array.shape}")
