@@ -41,6 +41,7 @@ pub mod force;
 pub mod mesh_stiffness;
 pub mod newmark;
 pub mod spectral;
+pub mod tabulated_mesh;
 
 #[cfg(feature = "python")]
 mod bindings;

@@ -5,6 +5,7 @@
 //! `GearError` becomes one Python exception per kind (see [`to_py_err`]).
 
 mod dynamics;
+mod smooth;
 mod spectral;
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -61,6 +62,8 @@ mod _gearcore {
     use super::dynamics::{integrate_ndof, integrate_sdof, FourierMesh, RectangularMesh};
     #[pymodule_export]
     use super::spectral::{cepstral_edit, complex_cepstrum, inverse_complex_cepstrum, lifter, periodogram, power_cepstrum, real_cepstrum, zoom_fft};
+    #[pymodule_export]
+    use super::smooth::{integrate_sdof_smooth, TabulatedMesh};
     #[pymodule_export]
     use super::SolverError;
 }

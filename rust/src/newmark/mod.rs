@@ -24,6 +24,7 @@ pub mod ndof;
 pub mod parallel;
 pub mod periodic;
 pub mod sdof;
+pub mod smooth;
 
 use crate::error::{check_positive, GearError, Result};
 use crate::mesh_stiffness::Timeline;

@@ -1,0 +1,125 @@
+//! Bindings of the tabulated (potential-energy) mesh and of the integrator that follows it.
+
+use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+
+use super::{detached, to_py_err, zeros};
+use crate::error::{try_zeros, GearError};
+use crate::force::Force;
+use crate::mesh_stiffness::Timeline;
+use crate::newmark::sdof::{Damping, Sdof, SdofOutput, SdofState};
+use crate::newmark::{smooth, Grid, Scheme};
+use crate::tabulated_mesh as tm;
+
+/// TabulatedMesh(contact_ratio, mesh_period, curves, pinion_class, wheel_class)
+///
+/// A mesh stiffness that varies within each contact zone (N/m): `curves` is a
+/// (n_pinion_classes * n_wheel_classes, samples) array of tooth-pair stiffness over the contact
+/// position 0..contact_ratio (mesh periods); tooth i of the pinion is of class
+/// `pinion_class[i]`, likewise the wheel.
+///
+/// >>> mesh = TabulatedMesh(1.6, 0.005, np.full((1, 8), 3e7), [0], [0])
+#[pyclass(frozen, module = "gearcore._gearcore")]
+#[derive(Clone)]
+pub struct TabulatedMesh(tm::TabulatedMesh);
+
+#[pymethods]
+impl TabulatedMesh {
+    #[new]
+    #[pyo3(signature = (contact_ratio, mesh_period, curves, pinion_class, wheel_class))]
+    fn new(
+        contact_ratio: f64,
+        mesh_period: f64,
+        curves: PyReadonlyArray2<'_, f64>,
+        pinion_class: Vec<usize>,
+        wheel_class: Vec<usize>,
+    ) -> PyResult<Self> {
+        let samples = curves.shape()[1];
+        let values = curves.to_vec().map_err(|_| to_py_err(GearError::invalid("curves", "a C-contiguous array")))?;
+        tm::TabulatedMesh::new(contact_ratio, mesh_period, samples, values, pinion_class, wheel_class)
+            .map(Self)
+            .map_err(to_py_err)
+    }
+
+    /// k(t) at each time t >= 0 (s), N/m, as the integrator follows it.
+    fn stiffness_at<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let times = t.as_slice()?.to_vec();
+        let mesh = self.0.clone();
+        let k = detached(py, move || {
+            let mut k = try_zeros(times.len())?;
+            mesh.stiffness_at(&times, &mut k)?;
+            Ok(k)
+        })?;
+        Ok(k.into_pyarray(py))
+    }
+
+    /// Start time of segment j (s): segment 2n is cycle n's double contact, 2n + 1 its single.
+    fn segment_start(&self, j: u64) -> f64 {
+        self.0.segment_start(j)
+    }
+
+    /// A lower bound of the stiffness, N/m.
+    fn lowest_stiffness(&self) -> f64 {
+        self.0.lowest_stiffness()
+    }
+}
+
+type SdofResult<'py> =
+    (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, (u64, f64, f64));
+
+/// integrate_sdof_smooth(mesh, mass, damping_constant, damping_proportional, force,
+///                       force_interval, fs, substeps, n_out, step=0, u=0.0, v=0.0,
+///                       record=True, record_stiffness=True, gamma=0.5, beta=0.25,
+///                       force_first=0)
+///
+/// Newmark integration of `m q'' + c(k) q' + k(t) q = F(t)` with k(t) of a TabulatedMesh
+/// followed at every internal step and its jumps hit at the breakpoints
+/// (`newmark::smooth`). Arguments and results as `integrate_sdof`.
+#[pyfunction]
+#[pyo3(signature = (mesh, mass, damping_constant, damping_proportional, force, force_interval, fs, substeps, n_out, step=0, u=0.0, v=0.0, record=true, record_stiffness=true, gamma=0.5, beta=0.25, force_first=0))]
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_sdof_smooth<'py>(
+    py: Python<'py>,
+    mesh: &Bound<'py, TabulatedMesh>,
+    mass: f64,
+    damping_constant: f64,
+    damping_proportional: f64,
+    force: PyReadonlyArray1<'py, f64>,
+    force_interval: Option<f64>,
+    fs: f64,
+    substeps: u64,
+    n_out: usize,
+    step: u64,
+    u: f64,
+    v: f64,
+    record: bool,
+    record_stiffness: bool,
+    gamma: f64,
+    beta: f64,
+    force_first: u64,
+) -> PyResult<SdofResult<'py>> {
+    let mesh = mesh.get().0.clone();
+    // Copied: Python may write to its array while the GIL is released.
+    let force_values = force.as_slice()?.to_vec();
+    let len = if record { n_out } else { 0 };
+    let k_len = if record_stiffness { len } else { 0 };
+    let arrays = [zeros(py, len)?, zeros(py, len)?, zeros(py, len)?, zeros(py, k_len)?];
+    // SAFETY: the arrays were just created here and no other code holds a reference to them.
+    let [uo, vo, ao, ko] = unsafe { arrays.each_ref().map(|a| a.as_slice_mut().expect("new arrays are contiguous")) };
+    let end = detached(py, move || {
+        let scheme = Scheme::new(gamma, beta)?;
+        let grid = Grid::new(fs, substeps)?;
+        let force = match force_interval {
+            Some(interval) => Force::Sampled { interval, first: force_first, values: &force_values },
+            None if force_values.len() == 1 => Force::Constant(&force_values),
+            None => return Err(GearError::invalid("force", "1 value for a constant load, or a force_interval")),
+        };
+        let system = Sdof { mass, damping: Damping::new(damping_constant, damping_proportional)?, force };
+        let mut state = SdofState::new(&mesh, &grid, step, u, v)?;
+        let out = SdofOutput { u: uo, v: vo, a: ao, k: ko };
+        smooth::integrate(&system, scheme, &mesh, &grid, &mut state, n_out, out)?;
+        Ok((state.position.step, state.u, state.v))
+    })?;
+    let [uo, vo, ao, ko] = arrays;
+    Ok((uo, vo, ao, ko, end))
+}

@@ -1,0 +1,302 @@
+//! A mesh stiffness that varies smoothly within each contact zone and jumps where a tooth pair
+//! enters or leaves contact: the potential-energy model of the Python package, tabulated.
+//!
+//! Each tooth pair's stiffness `k_pair(s)` (N/m) is a curve over its contact position `s`, in
+//! mesh periods from its entry into contact: `0 <= s <= eps` with `eps` the contact ratio (the
+//! line of action advances one base pitch per mesh period). Pair `n` enters at `n T_e`, so its
+//! position at time t is `s = t / T_e - n`. The segments are those of the rectangular wave:
+//!
+//! * `j = 2n`, `[n T_e, (n + eps - 1) T_e)`: pairs n - 1 and n in parallel,
+//!   `k = k_{n-1}(tau + 1) + k_n(tau)` with `tau = t / T_e - n`;
+//! * `j = 2n + 1`, `[(n + eps - 1) T_e, (n + 1) T_e)`: pair n alone, `k = k_n(tau)`.
+//!
+//! Pair n joins pinion tooth `n mod Z1` and wheel tooth `n mod Z2`. Teeth are sorted into
+//! classes (healthy, cracked, ...): `pinion_class[i]` and `wheel_class[i]`, and the curve of a
+//! pair is `curves[pinion_class * n_wheel_classes + wheel_class]`. Only the combinations of
+//! distinct teeth are stored, a handful of curves of a few hundred samples each.
+//!
+//! Curves are sampled at `N` equally spaced positions over `[0, eps]` and interpolated by
+//! Catmull-Rom cubics (continuous slope, exact for quadratics), with ghost points extrapolated
+//! linearly at the ends; a position outside `[0, eps]` (rounding at a breakpoint) is clamped.
+//! Cycle 0's previous pair is tooth Z - 1 of each gear, as for the rectangular wave.
+
+use crate::error::{check_finite, check_positive, GearError, Result};
+use crate::mesh_stiffness::Timeline;
+
+#[derive(Debug, Clone)]
+pub struct TabulatedMesh {
+    mesh_period: f64,
+    inv_period: f64,
+    contact_ratio: f64,
+    /// Samples per curve.
+    samples: usize,
+    /// Position step between samples, mesh periods.
+    ds: f64,
+    curves: Vec<f64>,
+    n_wheel_classes: usize,
+    pinion_class: Vec<usize>,
+    wheel_class: Vec<usize>,
+}
+
+impl TabulatedMesh {
+    /// `curves` holds `n_pinion_classes * n_wheel_classes` curves of `samples` values (N/m,
+    /// row-major), where the class counts are one more than the largest class index given.
+    pub fn new(
+        contact_ratio: f64,
+        mesh_period: f64,
+        samples: usize,
+        curves: Vec<f64>,
+        pinion_class: Vec<usize>,
+        wheel_class: Vec<usize>,
+    ) -> Result<Self> {
+        check_positive("mesh_period", mesh_period)?;
+        if !(contact_ratio > 1.0 && contact_ratio < 2.0) {
+            return Err(GearError::invalid(
+                "contact_ratio",
+                format!("a value in the open interval (1, 2), got {contact_ratio}"),
+            ));
+        }
+        if samples < 4 {
+            return Err(GearError::invalid("samples", format!("at least 4 samples per curve, got {samples}")));
+        }
+        for (name, classes) in [("pinion_class", &pinion_class), ("wheel_class", &wheel_class)] {
+            if classes.is_empty() {
+                return Err(GearError::invalid(name, "one class index per tooth (at least 1)"));
+            }
+        }
+        let n_pinion = pinion_class.iter().max().map_or(0, |c| c + 1);
+        let n_wheel = wheel_class.iter().max().map_or(0, |c| c + 1);
+        let expected = n_pinion.checked_mul(n_wheel).and_then(|n| n.checked_mul(samples));
+        if expected != Some(curves.len()) {
+            return Err(GearError::invalid(
+                "curves",
+                format!("{n_pinion} x {n_wheel} curves of {samples} samples, got {} values", curves.len()),
+            ));
+        }
+        check_finite("curves", &curves)?;
+        if let Some(k) = curves.iter().find(|k| !(**k >= 0.0)) {
+            return Err(GearError::invalid("curves", format!("stiffness values >= 0, got {k}")));
+        }
+        Ok(Self {
+            mesh_period,
+            inv_period: 1.0 / mesh_period,
+            contact_ratio,
+            samples,
+            ds: contact_ratio / (samples - 1) as f64,
+            curves,
+            n_wheel_classes: n_wheel,
+            pinion_class,
+            wheel_class,
+        })
+    }
+
+    pub fn mesh_period(&self) -> f64 {
+        self.mesh_period
+    }
+
+    /// The curve of tooth pair `n` (any integer, negative for the pairs before cycle 0).
+    fn curve(&self, n: i64) -> &[f64] {
+        let z1 = self.pinion_class.len() as i64;
+        let z2 = self.wheel_class.len() as i64;
+        let p = self.pinion_class[n.rem_euclid(z1) as usize];
+        let w = self.wheel_class[n.rem_euclid(z2) as usize];
+        let first = (p * self.n_wheel_classes + w) * self.samples;
+        &self.curves[first..first + self.samples]
+    }
+
+    /// Stiffness of pair `n` at contact position `s` (mesh periods), N/m.
+    #[inline]
+    pub fn pair_stiffness(&self, n: i64, s: f64) -> f64 {
+        let y = self.curve(n);
+        let last = self.samples - 1;
+        let x = (s.clamp(0.0, self.contact_ratio) / self.ds).min(last as f64);
+        let i = (x as usize).min(last - 1);
+        let f = x - i as f64;
+        let (p1, p2) = (y[i], y[i + 1]);
+        let p0 = if i > 0 { y[i - 1] } else { 2.0 * p1 - p2 };
+        let p3 = if i + 2 <= last { y[i + 2] } else { 2.0 * p2 - p1 };
+        // Catmull-Rom in Horner form.
+        let a = -0.5 * p0 + 1.5 * p1 - 1.5 * p2 + 0.5 * p3;
+        let b = p0 - 2.5 * p1 + 2.0 * p2 - 0.5 * p3;
+        let c = 0.5 * (p2 - p0);
+        ((a * f + b) * f + c) * f + p1
+    }
+
+    /// The mesh stiffness at time `t` with segment `j` in force, N/m: the left limit at the
+    /// segment's end when t is there (a step that ends on a breakpoint), its right limit at
+    /// its start.
+    #[inline]
+    pub fn stiffness_in(&self, j: u64, t: f64) -> f64 {
+        let n = (j / 2) as i64;
+        let tau = t * self.inv_period - n as f64;
+        if j % 2 == 0 {
+            self.pair_stiffness(n - 1, tau + 1.0) + self.pair_stiffness(n, tau)
+        } else {
+            self.pair_stiffness(n, tau)
+        }
+    }
+
+    /// Cycles after which the tooth classes repeat (1 for a gear whose teeth are all alike).
+    fn cycles(classes: &[usize]) -> u64 {
+        if classes.iter().all(|c| *c == classes[0]) { 1 } else { classes.len() as u64 }
+    }
+}
+
+impl Timeline for TabulatedMesh {
+    fn segment_start(&self, j: u64) -> f64 {
+        let cycle = (j / 2) as f64;
+        let offset = if j % 2 == 0 { 0.0 } else { self.contact_ratio - 1.0 };
+        (cycle + offset) * self.mesh_period
+    }
+
+    /// The stiffness at the segment's start (its right limit there).
+    fn segment_stiffness(&self, j: u64) -> f64 {
+        self.stiffness_in(j, self.segment_start(j))
+    }
+
+    fn segment_at(&self, t: f64) -> u64 {
+        let x = t / self.mesh_period;
+        let mut j = 2 * (x.floor() as u64) + u64::from(x - x.floor() >= self.contact_ratio - 1.0);
+        while j > 0 && self.segment_start(j) > t {
+            j -= 1;
+        }
+        while self.segment_start(j + 1) <= t {
+            j += 1;
+        }
+        j
+    }
+
+    /// A lower bound of one pair's stiffness (single contact is the least): the smallest
+    /// sample less half the largest change between neighbours, which bounds the Catmull-Rom
+    /// undershoot (its negative weights sum to at most 1/8 per side, ghost points included).
+    fn lowest_stiffness(&self) -> f64 {
+        let mut lowest = f64::INFINITY;
+        let mut step = 0.0f64;
+        for curve in self.curves.chunks_exact(self.samples) {
+            for w in curve.windows(2) {
+                lowest = lowest.min(w[0]).min(w[1]);
+                step = step.max((w[1] - w[0]).abs());
+            }
+        }
+        (lowest - 0.5 * step).max(0.0)
+    }
+
+    fn period_segments(&self) -> u64 {
+        let (a, b) = (Self::cycles(&self.pinion_class), Self::cycles(&self.wheel_class));
+        let gcd = |mut x: u64, mut y: u64| {
+            while y != 0 {
+                (x, y) = (y, x % y);
+            }
+            x
+        };
+        2 * (a / gcd(a, b) * b)
+    }
+
+    /// k(t) as the integrator follows it: the smooth value within the segment at t.
+    fn stiffness_at(&self, times: &[f64], out: &mut [f64]) -> Result<()> {
+        if out.len() != times.len() {
+            return Err(GearError::invalid("out", "an array as long as the times"));
+        }
+        if let Some(&t) = times.iter().find(|t| !(t.is_finite() && **t >= 0.0)) {
+            return Err(GearError::invalid("t", format!("finite times >= 0 s, got {t}")));
+        }
+        for (k, &t) in out.iter_mut().zip(times) {
+            *k = self.stiffness_in(self.segment_at(t), t);
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TE: f64 = 60.0 / (22.0 * 550.0);
+
+    fn quadratic_curve(eps: f64, samples: usize, scale: f64) -> Vec<f64> {
+        (0..samples)
+            .map(|i| {
+                let s = eps * i as f64 / (samples - 1) as f64;
+                scale * (2e7 + 1e7 * s * (eps - s))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn interpolation_is_exact_for_a_quadratic_pair_curve() {
+        let eps = 1.6;
+        let mesh = TabulatedMesh::new(eps, TE, 33, quadratic_curve(eps, 33, 1.0), vec![0], vec![0]).unwrap();
+        for s in [0.0, 0.013, 0.4, 0.777, 1.2, 1.59, 1.6] {
+            let exact = 2e7 + 1e7 * s * (eps - s);
+            // The end intervals use linear ghost points: exact only to the quadratic's curvature.
+            let tol = if s < eps / 32.0 || s > eps - eps / 32.0 { 2e-4 } else { 1e-12 };
+            assert!((mesh.pair_stiffness(0, s) - exact).abs() < tol * exact, "s = {s}");
+        }
+    }
+
+    #[test]
+    fn double_contact_sums_the_two_pairs_and_single_contact_has_one() {
+        let eps = 1.6;
+        let mesh = TabulatedMesh::new(eps, TE, 65, quadratic_curve(eps, 65, 1.0), vec![0], vec![0]).unwrap();
+        let k = |s: f64| 2e7 + 1e7 * s * (eps - s);
+        let n = 7u64;
+        let t = (n as f64 + 0.3) * TE;
+        assert_eq!(mesh.segment_at(t), 2 * n);
+        assert!((mesh.stiffness_in(2 * n, t) - (k(1.3) + k(0.3))).abs() < 1e-9 * k(0.3));
+        let t = (n as f64 + 0.8) * TE;
+        assert_eq!(mesh.segment_at(t), 2 * n + 1);
+        assert!((mesh.stiffness_in(2 * n + 1, t) - k(0.8)).abs() < 1e-9 * k(0.8));
+        // The jump at the start of single contact is the leaving pair's stiffness.
+        let tb = mesh.segment_start(2 * n + 1);
+        let jump = mesh.stiffness_in(2 * n, tb) - mesh.stiffness_in(2 * n + 1, tb);
+        assert!((jump - k(eps)).abs() < 1e-6 * k(eps), "jump {jump}");
+    }
+
+    #[test]
+    fn a_cracked_pinion_tooth_returns_every_z1_cycles() {
+        let eps = 1.6;
+        let mut curves = quadratic_curve(eps, 16, 1.0);
+        curves.extend(quadratic_curve(eps, 16, 0.6));
+        let mut pinion = vec![0; 22];
+        pinion[3] = 1;
+        let mesh = TabulatedMesh::new(eps, TE, 16, curves, pinion, vec![0; 44]).unwrap();
+        assert_eq!(mesh.period_segments(), 44);
+        let t = 3.8 * TE;
+        let healthy = mesh.stiffness_in(2 * 4 + 1, t + TE);
+        assert!((mesh.stiffness_in(7, t) - 0.6 * healthy).abs() < 1e-9 * healthy);
+        let later = mesh.stiffness_in(7 + 44, t + 22.0 * TE);
+        assert!((mesh.stiffness_in(7, t) - later).abs() < 1e-9 * later);
+        // Tooth 3's double contacts: with pair 2 (cycle 3) and with pair 4 (cycle 4).
+        let t = 3.2 * TE;
+        let expected = 0.6 * mesh.pair_stiffness(0, 0.2) + mesh.pair_stiffness(0, 1.2);
+        assert!((mesh.stiffness_in(6, t) - expected).abs() < 1e-6 * expected);
+        assert!(mesh.lowest_stiffness() > 0.0 && mesh.lowest_stiffness() <= 0.6 * 2e7);
+    }
+
+    #[test]
+    fn the_segments_are_those_of_the_rectangular_wave() {
+        let eps = 1.656;
+        let mesh = TabulatedMesh::new(eps, TE, 8, vec![3e7; 8], vec![0], vec![0]).unwrap();
+        let rect = crate::mesh_stiffness::RectangularMesh::healthy(6e7, 3e7, eps, TE).unwrap();
+        for j in 0..1000u64 {
+            assert_eq!(mesh.segment_start(j), rect.segment_start(j));
+            assert!((mesh.segment_stiffness(j) - rect.segment_stiffness(j)).abs() < 1e-6);
+            let t = mesh.segment_start(j);
+            assert_eq!(mesh.segment_at(t), j);
+        }
+    }
+
+    #[test]
+    fn bad_tables_are_named() {
+        let err = TabulatedMesh::new(1.5, TE, 8, vec![1.0; 7], vec![0], vec![0]).unwrap_err();
+        assert!(matches!(err, GearError::InvalidArgument { ref name, .. } if name == "curves"));
+        let err = TabulatedMesh::new(1.5, TE, 8, vec![1.0; 16], vec![0, 1], vec![]).unwrap_err();
+        assert!(matches!(err, GearError::InvalidArgument { ref name, .. } if name == "wheel_class"));
+        let err = TabulatedMesh::new(2.5, TE, 8, vec![1.0; 8], vec![0], vec![0]).unwrap_err();
+        assert!(matches!(err, GearError::InvalidArgument { ref name, .. } if name == "contact_ratio"));
+        let err = TabulatedMesh::new(1.5, TE, 8, vec![f64::NAN; 8], vec![0], vec![0]).unwrap_err();
+        assert!(matches!(err, GearError::InvalidArgument { ref name, .. } if name == "curves"));
+        let err = TabulatedMesh::new(1.5, TE, 2, vec![1.0; 2], vec![0], vec![0]).unwrap_err();
+        assert!(matches!(err, GearError::InvalidArgument { ref name, .. } if name == "samples"));
+    }
+}
