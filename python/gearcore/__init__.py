@@ -17,6 +17,7 @@ from .gear import GearPair
 from .hdf5 import StoredRun, read_run
 from .integration import newmark
 from .loads import PumpTorque
+from .potential_energy import PotentialEnergyStiffness
 from .readings import (
     GearFrequencies,
     PeakReading,
@@ -30,6 +31,7 @@ from .simulation import SimulationResult, default_substeps, simulate
 from .spectrum import power_spectrum, zoom_spectrum
 from .stiffness import FourierStiffness, RectangularStiffness, mesh_stiffness
 from .streaming import simulate_chunks
+from .tooth_defects import MissingTooth, ToothCrack, ToothSpall
 from .sweeps import SweepResult, grid, sweep
 from .welch import Welch, WelchAccumulator, WelchSpectrum
 from .synchronous import (
@@ -64,6 +66,8 @@ __all__ = [
     "GearPair",
     "Indicators",
     "LocalizedDefect",
+    "MissingTooth",
+    "PotentialEnergyStiffness",
     "PeakReading",
     "PumpTorque",
     "RectangularStiffness",
@@ -72,6 +76,8 @@ __all__ = [
     "StoredRun",
     "SweepResult",
     "SynchronousAverage",
+    "ToothCrack",
+    "ToothSpall",
     "Welch",
     "WelchAccumulator",
     "WelchSpectrum",

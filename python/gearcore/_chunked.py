@@ -18,7 +18,9 @@ import numpy as np
 from . import _gearcore, _validate
 from .defects import Defect, DistributedDefect, LocalizedDefect, tooth_factors
 from .gear import GearPair
+from .potential_energy import PotentialEnergyStiffness
 from .stiffness import FourierStiffness, RectangularStiffness, Stiffness
+from .tooth_defects import GEOMETRIC
 
 Torque = Union[float, Callable[[np.ndarray], np.ndarray]]
 
@@ -71,10 +73,14 @@ class ChunkedRun:
     ) -> None:
         if not isinstance(pair, GearPair):
             raise TypeError(f"pair: expected a GearPair, got {type(pair).__name__}")
-        if not isinstance(stiffness, (RectangularStiffness, FourierStiffness)):
-            raise TypeError(f"stiffness: expected RectangularStiffness or FourierStiffness, got {type(stiffness).__name__}")
+        if not isinstance(stiffness, (RectangularStiffness, FourierStiffness, PotentialEnergyStiffness)):
+            raise TypeError("stiffness: expected RectangularStiffness, FourierStiffness or PotentialEnergyStiffness, "
+                            f"got {type(stiffness).__name__}")
+        smooth = isinstance(stiffness, PotentialEnergyStiffness)
         defects = tuple(defects)
         for d in defects:
+            if smooth and isinstance(d, GEOMETRIC):
+                continue
             if not isinstance(d, (LocalizedDefect, DistributedDefect)):
                 raise TypeError(f"defects: expected LocalizedDefect or DistributedDefect items, got {type(d).__name__}")
         self.speed_rpm = _validate.positive("speed_rpm", speed_rpm)
@@ -83,6 +89,10 @@ class ChunkedRun:
         self.model = _validate.choice("model", model, ("elastic", "torsional"))
         duration = _validate.positive("duration", duration)
         self.fs = fs = _validate.positive("fs", fs)
+        if model == "torsional" and smooth:
+            raise ValueError("stiffness: the torsional model needs RectangularStiffness (PotentialEnergyStiffness is elastic only)")
+        if smooth and (method != "newmark" or threads != 1):
+            raise ValueError("method: PotentialEnergyStiffness runs with method='newmark' and threads=1")
         if model == "torsional" and isinstance(stiffness, FourierStiffness):
             raise ValueError("stiffness: the torsional model needs RectangularStiffness (FourierStiffness is elastic only)")
         self.method = _validate.choice("method", method, ("newmark", "exact"))
@@ -105,7 +115,7 @@ class ChunkedRun:
         else:
             self.c_constant, self.c_proportional = 2.0 * self.damping_ratio * math.sqrt(k_m * m_e), 0.0
         if discard is None:
-            k_low = stiffness.k_min * min(np.min(f) for f in tooth_factors(pair, defects))
+            k_low = stiffness.k_min if smooth else stiffness.k_min * min(np.min(f) for f in tooth_factors(pair, defects))
             decay = (self.c_constant + self.c_proportional * k_low) / (2.0 * m_e)
             discard = DISCARDED_TIME_CONSTANTS / decay if decay > 0 else 0.0
         discard = _validate.non_negative("discard", discard)
@@ -168,9 +178,14 @@ class ChunkedRun:
             step, u, v = self._state
             # More than one thread runs overlapped blocks: equal to one thread to 1e-12 only,
             # so the chunking then changes the last digits too.
-            q, velocity, acceleration, k, self._state = _gearcore.integrate_sdof(
-                self.timeline, self.pair.equivalent_mass, self.c_constant, self.c_proportional, torques / self.r1,
-                interval, step=step, u=u, v=v, threads=self.threads if record else 1, method=self.method, **common)
+            if isinstance(self.timeline, _gearcore.TabulatedMesh):
+                q, velocity, acceleration, k, self._state = _gearcore.integrate_sdof_smooth(
+                    self.timeline, self.pair.equivalent_mass, self.c_constant, self.c_proportional, torques / self.r1,
+                    interval, step=step, u=u, v=v, **common)
+            else:
+                q, velocity, acceleration, k, self._state = _gearcore.integrate_sdof(
+                    self.timeline, self.pair.equivalent_mass, self.c_constant, self.c_proportional, torques / self.r1,
+                    interval, step=step, u=u, v=v, threads=self.threads if record else 1, method=self.method, **common)
             out = dict(q=q, velocity=velocity, acceleration=acceleration, stiffness=k)
         else:
             step, u, v, _ = self._state  # the kernel restarts from the acceleration of equilibrium

@@ -9,9 +9,11 @@ __all__ = [
     "FourierMesh",
     "RectangularMesh",
     "SolverError",
+    "TabulatedMesh",
     "cepstral_edit",
     "complex_cepstrum",
     "integrate_ndof",
+    "integrate_sdof_smooth",
     "integrate_sdof",
     "inverse_complex_cepstrum",
     "lifter",
@@ -100,3 +102,33 @@ def lifter(c: _F64, dt: float, bands: list[tuple[float, int, float]], keep_below
 def cepstral_edit(
     x: _F64, dt: float, bands: list[tuple[float, int, float]], keep_below: Optional[float], floor: float
 ) -> _F64: ...
+
+# The tabulated potential-energy mesh and its integrator (rust/src/bindings/smooth.rs).
+@final
+class TabulatedMesh:
+    def __new__(
+        cls, contact_ratio: float, mesh_period: float, curves: _F64, pinion_class: list[int], wheel_class: list[int]
+    ) -> "TabulatedMesh": ...
+    def stiffness_at(self, t: _F64) -> _F64: ...
+    def segment_start(self, j: int) -> float: ...
+    def lowest_stiffness(self) -> float: ...
+
+def integrate_sdof_smooth(
+    mesh: TabulatedMesh,
+    mass: float,
+    damping_constant: float,
+    damping_proportional: float,
+    force: _F64,
+    force_interval: Optional[float],
+    fs: float,
+    substeps: int,
+    n_out: int,
+    step: int = 0,
+    u: float = 0.0,
+    v: float = 0.0,
+    record: bool = True,
+    record_stiffness: bool = True,
+    gamma: float = 0.5,
+    beta: float = 0.25,
+    force_first: int = 0,
+) -> tuple[_F64, _F64, _F64, _F64, tuple[int, float, float]]: ...

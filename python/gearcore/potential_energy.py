@@ -1,0 +1,244 @@
+"""Mesh stiffness from the tooth geometry by the potential-energy method.
+
+One tooth pair in contact is a chain of springs along the line of action: the Hertzian contact,
+and for each tooth its bending, shear, axial and fillet-foundation compliances
+(:mod:`gearcore.tooth_geometry`), so ``1/k_pair = 1/k_h + sum over both teeth of (1/k_b + 1/k_s
++ 1/k_a + 1/k_f)``. Pairs in contact act in parallel. The path of contact runs from where the
+wheel's tip circle cuts the line of action to where the pinion's does; its length over the base
+pitch p_b = 2 pi r_b1 / z1 is the contact ratio eps, and the contact position s (mesh periods,
+0 <= s <= eps) of a pair puts the contact at roll distance ``l1 = l_A + s p_b`` from the pinion's
+base tangent point (``l2 = C sin alpha0 - l1`` on the wheel). Pair n enters at n T_e; the
+jumps fall at n T_e (a pair enters) and (n + eps - 1) T_e (one leaves), as for the rectangular
+wave, whose per-tooth interface this model keeps: severity factors of
+:class:`~gearcore.LocalizedDefect` / :class:`~gearcore.DistributedDefect` scale a tooth's pairs,
+and the geometric defects of :mod:`gearcore.tooth_defects` change the tooth itself.
+
+The integrals are evaluated once per distinct tooth, on ``samples`` contact positions, and the
+Rust core interpolates the tabulated pair curves at every integration step
+(``_gearcore.TabulatedMesh``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Iterable, Optional, Sequence
+
+import numpy as np
+
+from . import _gearcore, _validate
+from .defects import DistributedDefect, LocalizedDefect
+from .gear import GearPair
+from .tooth_defects import GEOMETRIC, MissingTooth, ToothCrack, ToothSpall
+from .tooth_geometry import Tooth, beam_compliances, fillet_compliance, hertz_stiffness
+
+ROOTS = ("base_circle", "root_circle")
+
+
+@dataclass(frozen=True)
+class PotentialEnergyStiffness:
+    """Time-varying mesh stiffness of a spur pair from its tooth geometry (module notes).
+
+    Parameters
+    ----------
+    pair : GearPair
+        The gear pair (tooth counts, module, pressure angle, face width).
+    young_modulus : float
+        E, Pa (default steel, 206.8 GPa).
+    poisson : float
+        Poisson's ratio nu, in [0, 0.5).
+    fillet_foundation : bool
+        Include the gear-body (fillet-foundation) compliance of Sainsot et al. 2004.
+    hertz : bool
+        Include the Hertzian contact compliance of Yang and Lin 1987.
+    addendum, dedendum : float
+        Addendum and dedendum coefficients (x module), both gears.
+    bore_ratio : float
+        Bore radius over root radius r_int / r_f of both gears, for the fillet term, in (0, 1).
+    root : {"base_circle", "root_circle"}
+        Where each tooth beam is fixed (:attr:`gearcore.tooth_geometry.Tooth.start`).
+    samples : int
+        Contact positions tabulated over the path (>= 16).
+
+    Examples
+    --------
+    >>> model = PotentialEnergyStiffness(GearPair())
+    >>> round(model.contact_ratio, 3)
+    1.656
+    """
+
+    pair: GearPair = field(default_factory=GearPair)
+    young_modulus: float = 2.068e11
+    poisson: float = 0.3
+    fillet_foundation: bool = True
+    hertz: bool = True
+    addendum: float = 1.0
+    dedendum: float = 1.25
+    bore_ratio: float = 0.5
+    root: str = "base_circle"
+    samples: int = 257
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.pair, GearPair):
+            raise TypeError(f"pair: expected a GearPair, got {type(self.pair).__name__}")
+        _validate.positive("young_modulus", self.young_modulus)
+        nu = _validate.non_negative("poisson", self.poisson)
+        if nu >= 0.5:
+            raise ValueError(f"poisson: expected a value in [0, 0.5), got {nu}")
+        for name in ("fillet_foundation", "hertz"):
+            if not isinstance(getattr(self, name), bool):
+                raise TypeError(f"{name}: expected a bool, got {type(getattr(self, name)).__name__}")
+        _validate.positive("addendum", self.addendum)
+        _validate.positive("dedendum", self.dedendum)
+        ratio = _validate.positive("bore_ratio", self.bore_ratio)
+        if ratio >= 1.0:
+            raise ValueError(f"bore_ratio: expected a value in (0, 1), got {ratio}")
+        _validate.choice("root", self.root, ROOTS)
+        _validate.integer("samples", self.samples, 16)
+        eps = self.contact_ratio
+        if not 1.0 < eps < 2.0:
+            raise ValueError(f"addendum: the contact ratio {eps:.3f} is outside (1, 2), which this model covers")
+
+    # Geometry -----------------------------------------------------------------------------
+
+    def tooth(self, gear: str) -> Tooth:
+        """The tooth of the pinion or the wheel."""
+        _validate.choice("gear", gear, ("pinion", "wheel"))
+        z = self.pair.z1 if gear == "pinion" else self.pair.z2
+        geometry = Tooth(z, self.pair.module, math.radians(self.pair.pressure_angle), self.pair.face_width,
+                         self.addendum, self.dedendum, None, self.root)
+        bore = self.bore_ratio * geometry.start[2]
+        return Tooth(z, geometry.module, geometry.pressure_angle, geometry.face_width, self.addendum,
+                     self.dedendum, bore, self.root)
+
+    def _path(self) -> tuple[float, float, float]:
+        """(l_A, path length, C sin alpha0): start of contact on the pinion's line of action and
+        the path's length, m."""
+        p, w = self.tooth("pinion"), self.tooth("wheel")
+        along = (p.pitch_radius + w.pitch_radius) * math.sin(p.pressure_angle)
+        l_end = math.sqrt(p.tip_radius**2 - p.base_radius**2)
+        l_start = along - math.sqrt(w.tip_radius**2 - w.base_radius**2)
+        return l_start, l_end - l_start, along
+
+    @property
+    def base_pitch(self) -> float:
+        """p_b = 2 pi r_b1 / z1, m."""
+        p = self.tooth("pinion")
+        return 2.0 * math.pi * p.base_radius / p.z
+
+    @property
+    def contact_ratio(self) -> float:
+        """Path of contact over the base pitch."""
+        return self._path()[1] / self.base_pitch
+
+    def positions(self) -> np.ndarray:
+        """The tabulated contact positions s, mesh periods from entry into contact."""
+        return np.linspace(0.0, self.contact_ratio, self.samples)
+
+    def rolls(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Roll distances (m) on pinion and wheel of the contact at positions s."""
+        l_start, _, along = self._path()
+        l1 = l_start + np.asarray(s, dtype=float) * self.base_pitch
+        return l1, along - l1
+
+    # Stiffness of one tooth and one pair -----------------------------------------------------
+
+    def components(self, gear: str, s: np.ndarray, defects: Sequence[object] = ()) -> dict[str, np.ndarray]:
+        """Compliances (m/N) of one tooth of ``gear`` at contact positions s: ``bending``,
+        ``shear``, ``axial``, ``fillet`` (zero when switched off), with the tooth's geometric
+        defects applied."""
+        tooth = self.tooth(gear)
+        roll = self.rolls(s)[0 if gear == "pinion" else 1]
+        sections = [d.section(tooth) for d in defects if isinstance(d, (ToothCrack, ToothSpall))]
+        section = None
+        if sections:
+            def section(x: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                # Several defects on one tooth: the weakest section of them at each x.
+                parts = [f(x, h) for f in sections]
+                return np.min([a for a, _ in parts], axis=0), np.min([i for _, i in parts], axis=0)
+        bending, shear, axial = beam_compliances(tooth, roll, self.young_modulus, self.poisson, section)
+        fillet = fillet_compliance(tooth, roll, self.young_modulus) if self.fillet_foundation else np.zeros_like(roll)
+        return dict(bending=bending, shear=shear, axial=axial, fillet=fillet)
+
+    def _lost_width(self, gear: str, s: np.ndarray, defects: Sequence[object]) -> np.ndarray:
+        tooth = self.tooth(gear)
+        roll = self.rolls(s)[0 if gear == "pinion" else 1]
+        lost = np.zeros_like(roll)
+        for d in defects:
+            if isinstance(d, ToothSpall):
+                lost = np.maximum(lost, np.where(d.covers(tooth, roll), d.width, 0.0))
+        return lost
+
+    def pair_curve(self, s: Optional[np.ndarray] = None, pinion_defects: Sequence[object] = (),
+                   wheel_defects: Sequence[object] = ()) -> np.ndarray:
+        """Stiffness of one tooth pair (N/m) at contact positions s (default: the tabulated
+        ones), with the geometric defects of its two teeth."""
+        s = self.positions() if s is None else np.asarray(s, dtype=float)
+        if any(isinstance(d, MissingTooth) for d in (*pinion_defects, *wheel_defects)):
+            return np.zeros_like(s)
+        compliance = sum(sum(self.components(g, s, d).values()) for g, d in
+                         (("pinion", pinion_defects), ("wheel", wheel_defects)))
+        if self.hertz:
+            width = self.pair.face_width - self._lost_width("pinion", s, pinion_defects) - self._lost_width("wheel", s, wheel_defects)
+            contact = np.where(width > 0.0, 1.0 / hertz_stiffness(self.young_modulus, self.poisson, 1.0) / np.maximum(width, 1e-300), np.inf)
+            compliance = compliance + contact
+        return np.where(np.isfinite(compliance), 1.0 / compliance, 0.0)
+
+    # The mesh ----------------------------------------------------------------------------------
+
+    def cycle(self, points: int = 1000) -> tuple[np.ndarray, np.ndarray]:
+        """The healthy mesh stiffness over one mesh cycle: (tau, k), tau in mesh periods from a
+        pair's entry into contact (double contact for tau < eps - 1), k in N/m."""
+        tau = np.linspace(0.0, 1.0, _validate.integer("points", points, 2), endpoint=False)
+        eps = self.contact_ratio
+        k = self.pair_curve(tau) + np.where(tau < eps - 1.0, self.pair_curve(np.minimum(tau + 1.0, eps)), 0.0)
+        return tau, k
+
+    @property
+    def mean(self) -> float:
+        """Mean healthy mesh stiffness over a cycle, N/m."""
+        return float(np.mean(self.cycle(4000)[1]))
+
+    @property
+    def k_max(self) -> float:
+        """Largest healthy mesh stiffness (double contact), N/m."""
+        return float(np.max(self.cycle(4000)[1]))
+
+    @property
+    def k_min(self) -> float:
+        """Smallest healthy mesh stiffness (single contact), N/m."""
+        return float(np.min(self.cycle(4000)[1]))
+
+    def timeline(self, pair: GearPair, speed_rpm: float, defects: Iterable[object] = ()) -> _gearcore.TabulatedMesh:
+        """The stiffness over time for a pinion speed in rpm, with the defects applied: the
+        geometric ones change their tooth's curve, the severity ones scale it."""
+        if pair != self.pair:
+            raise ValueError("pair: expected the GearPair this PotentialEnergyStiffness was built for "
+                             "(pass the same pair to simulate)")
+        period = 1.0 / pair.mesh_frequency(speed_rpm)
+        per_tooth: dict[str, list[list[object]]] = {"pinion": [[] for _ in range(pair.z1)],
+                                                    "wheel": [[] for _ in range(pair.z2)]}
+        factors = {"pinion": np.ones(pair.z1), "wheel": np.ones(pair.z2)}
+        for d in defects:
+            if isinstance(d, (LocalizedDefect, DistributedDefect)):
+                factors[d.gear] = factors[d.gear] * d.factors(pair)
+            elif isinstance(d, GEOMETRIC):
+                z = pair.z1 if d.gear == "pinion" else pair.z2
+                if d.tooth >= z:
+                    raise ValueError(f"tooth: expected an index in [0, {z - 1}] for the {d.gear}, got {d.tooth}")
+                per_tooth[d.gear][d.tooth].append(d)
+            else:
+                raise TypeError("defects: expected LocalizedDefect, DistributedDefect, ToothCrack, ToothSpall or "
+                                f"MissingTooth items, got {type(d).__name__}")
+        classes: dict[str, list[int]] = {}
+        keys: dict[str, list[tuple]] = {}
+        for gear in ("pinion", "wheel"):
+            seen: dict[tuple, int] = {}
+            classes[gear] = [seen.setdefault((tuple(map(repr, ds)), float(f)), len(seen))
+                             for ds, f in zip(per_tooth[gear], factors[gear])]
+            first = {c: i for i, c in reversed(list(enumerate(classes[gear])))}
+            keys[gear] = [(per_tooth[gear][first[c]], factors[gear][first[c]]) for c in range(len(seen))]
+        curves = np.array([f_p * f_w * self.pair_curve(None, d_p, d_w)
+                           for d_p, f_p in keys["pinion"] for d_w, f_w in keys["wheel"]])
+        return _gearcore.TabulatedMesh(self.contact_ratio, period, np.ascontiguousarray(curves),
+                                       classes["pinion"], classes["wheel"])

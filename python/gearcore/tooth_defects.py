@@ -1,0 +1,169 @@
+"""Geometric tooth defects for the potential-energy stiffness: a root crack, a spall, a missing
+tooth. Each changes the sections or the contact width of one tooth; the energy integrals of
+:mod:`gearcore.tooth_geometry` then give its stiffness, so the effect follows from the size.
+
+* :class:`ToothCrack` (Tian 2004; Chaari, Fakhfakh and Haddar 2009): a straight crack of
+  length q (m) from the root of the loaded flank, at ``angle`` nu (degrees) to the centre line.
+  Its tip lies at h_q = h_0 - q sin(nu) from the centre line (h_0 the half-thickness where the
+  tooth is fixed). Sections thicker than the tip are taken as limited by the line through the
+  tip parallel to the centre line (Tian's assumption: the material beyond it on the cracked side
+  carries no bending or shear): for h(x) > h_q, A = (h + h_q) L and I = (h + h_q)^3 L / 12,
+  otherwise the intact 2 h L and (2h)^3 L / 12. The axial and fillet terms are left intact, as
+  in both papers. Valid while the tip has not crossed the centre line (h_q >= 0).
+* :class:`ToothSpall`: a rectangular pit of ``length`` along the line of action (m, from
+  ``start``, measured from the pitch point, positive towards the tip), ``width`` across the
+  face and ``depth`` into the flank (m). While the contact point is on it, the contact width is
+  L - width (Hertz term, Chaari, Fakhfakh and Haddar 2008); the sections under it lose a
+  ``width`` x ``depth`` notch at the loaded surface (area and second moment about the shifted
+  centroid, parallel-axis theorem).
+* :class:`MissingTooth`: a broken-off tooth carries no load: its pairs' stiffness is 0.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Union
+
+import numpy as np
+
+from . import _validate
+from .tooth_geometry import Section, Tooth
+
+GEARS = ("pinion", "wheel")
+
+
+def _gear_tooth(gear: str, tooth: int) -> None:
+    _validate.choice("gear", gear, GEARS)
+    _validate.integer("tooth", tooth, 0)
+
+
+@dataclass(frozen=True)
+class ToothCrack:
+    """A straight root crack (module notes).
+
+    Parameters
+    ----------
+    gear : {"pinion", "wheel"}
+    tooth : int
+        Index of the cracked tooth.
+    depth : float
+        Crack length q, m (> 0).
+    angle : float
+        Angle nu between the crack and the tooth centre line, degrees, in (0, 90].
+    """
+
+    gear: str = "pinion"
+    tooth: int = 0
+    depth: float = 1e-3
+    angle: float = 45.0
+
+    def __post_init__(self) -> None:
+        _gear_tooth(self.gear, self.tooth)
+        _validate.positive("depth", self.depth)
+        angle = _validate.positive("angle", self.angle)
+        if angle > 90.0:
+            raise ValueError(f"angle: expected degrees in (0, 90], got {angle}")
+
+    @classmethod
+    def of_thickness(cls, fraction: float, gear: str = "pinion", tooth: int = 0, angle: float = 45.0, *,
+                     tooth_geometry: Tooth) -> "ToothCrack":
+        """The crack whose depth across the tooth, q sin(nu), is ``fraction`` of the tooth
+        thickness 2 h_0 where the tooth is fixed (0.5 reaches the centre line)."""
+        fraction = _validate.positive("fraction", fraction)
+        if fraction > 0.5:
+            raise ValueError(f"fraction: expected at most 0.5 (the tip on the centre line), got {fraction}")
+        h0 = tooth_geometry.start[1]
+        return cls(gear, tooth, 2.0 * h0 * fraction / math.sin(math.radians(angle)), angle)
+
+    def section(self, tooth: Tooth) -> Section:
+        h_q = tooth.start[1] - self.depth * math.sin(math.radians(self.angle))
+        if h_q < -1e-12 * tooth.module:
+            raise ValueError(f"depth: the crack tip crosses the centre line (h_q = {h_q:.3e} m < 0); "
+                             f"expected q sin(angle) <= {tooth.start[1]:.4e} m")
+        h_q = max(h_q, 0.0)
+        width = tooth.face_width
+
+        def section(x: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            height = np.where(h > h_q, h + h_q, 2.0 * h)
+            return height * width, height**3 * width / 12.0
+
+        return section
+
+
+@dataclass(frozen=True)
+class ToothSpall:
+    """A rectangular spall on the loaded flank (module notes).
+
+    Parameters
+    ----------
+    gear : {"pinion", "wheel"}
+    tooth : int
+    start : float
+        Start of the spall along the line of action from the pitch point, m (negative towards
+        the root).
+    length : float
+        Its extent along the line of action, m (> 0).
+    width : float
+        Its extent across the face, m, in (0, face width].
+    depth : float
+        Its depth into the flank, m (>= 0).
+    """
+
+    gear: str = "pinion"
+    tooth: int = 0
+    start: float = -1e-3
+    length: float = 2e-3
+    width: float = 5e-3
+    depth: float = 1e-4
+
+    def __post_init__(self) -> None:
+        _gear_tooth(self.gear, self.tooth)
+        _validate.real("start", self.start)
+        _validate.positive("length", self.length)
+        _validate.positive("width", self.width)
+        _validate.non_negative("depth", self.depth)
+
+    def covers(self, tooth: Tooth, roll: np.ndarray) -> np.ndarray:
+        """Whether the contact at roll distances ``roll`` (m) is on the spall."""
+        pitch_roll = tooth.base_radius * math.tan(tooth.pressure_angle)
+        offset = np.asarray(roll) - pitch_roll
+        return (offset >= self.start) & (offset <= self.start + self.length)
+
+    def section(self, tooth: Tooth) -> Section:
+        if self.width > tooth.face_width:
+            raise ValueError(f"width: expected at most the face width {tooth.face_width} m, got {self.width}")
+        pitch_roll = tooth.base_radius * math.tan(tooth.pressure_angle)
+        rolls = pitch_roll + np.array([self.start, self.start + self.length])
+        rolls = np.clip(rolls, 1e-9, None)
+        x_lo, x_hi = tooth.contact(rolls)[0]
+        width, w, d = tooth.face_width, self.width, self.depth
+
+        def section(x: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            full_area, full_inertia = 2.0 * h * width, (2.0 * h) ** 3 * width / 12.0
+            depth = np.minimum(d, 2.0 * h)
+            notch = w * depth
+            area = full_area - notch
+            # Centroid shift away from the notch, then the parallel-axis theorem.
+            shift = -notch * (h - depth / 2.0) / area
+            inertia = (full_inertia + full_area * shift**2
+                       - (w * depth**3 / 12.0 + notch * (h - depth / 2.0 - shift) ** 2))
+            inside = (x >= x_lo) & (x <= x_hi)
+            return np.where(inside, area, full_area), np.where(inside, inertia, full_inertia)
+
+        return section
+
+
+@dataclass(frozen=True)
+class MissingTooth:
+    """A missing (broken-off) tooth: its pairs carry no load."""
+
+    gear: str = "pinion"
+    tooth: int = 0
+
+    def __post_init__(self) -> None:
+        _gear_tooth(self.gear, self.tooth)
+
+
+GeometricDefect = Union[ToothCrack, ToothSpall, MissingTooth]
+GEOMETRIC = (ToothCrack, ToothSpall, MissingTooth)

@@ -1,0 +1,189 @@
+"""Involute spur-gear tooth as a non-uniform cantilever, and its compliances along the line of
+action by the potential-energy method.
+
+Each tooth is a beam along its centre line, fixed at the start of its working flank (the base
+circle, Tian 2004; or the root circle with a straight flank below the base circle), loaded at
+the contact point by the mesh force F along the line of action. With x the distance from the
+gear centre along the centre line, h(x) the half-thickness, L the face width, E Young's modulus,
+G = E / (2 (1 + nu)), alpha1 the angle between F and the normal to the centre line, and
+(x_c, h_c) the contact point (Yang and Lin 1987; Tian 2004, eqs. 2.11-2.13), in m/N:
+
+    1/k_b = int_{x0}^{x_c} [(x_c - x) cos a1 - h_c sin a1]^2 / (E I(x)) dx   bending
+    1/k_s = int_{x0}^{x_c} 1.2 cos^2 a1 / (G A(x)) dx                       shear
+    1/k_a = int_{x0}^{x_c} sin^2 a1 / (E A(x)) dx                           axial compression
+
+with I = (2h)^3 L / 12 and A = 2 h L for the intact section. The gear body below the tooth adds
+the fillet-foundation compliance of Sainsot, Velex and Duverger 2004 (eq. 13):
+
+    1/k_f = cos^2 a1 / (E L) [L* (u_f/S_f)^2 + M* (u_f/S_f) + P* (1 + Q* tan^2 a1)]
+
+where u_f is the distance from the root circle r_f to the point where the line of action
+crosses the centre line, S_f = 2 r_f theta_f the root arc of the tooth, and X* = A/theta_f^2 +
+B h_fi^2 + C h_fi/theta_f + D/theta_f + E h_fi + F the paper's fits in theta_f (rad) and
+h_fi = r_f / r_int (r_int the bore radius). The Hertzian contact stiffness of the pair is
+constant along the path (Yang and Lin 1987): k_h = pi E L / (4 (1 - nu^2)).
+
+Geometry (standard involute, zero backlash): base radius r_b = (m z / 2) cos alpha0, half tooth
+angle at the base circle alpha2 = pi / (2 z) + inv(alpha0); on the flank at radius r with
+pressure angle phi = arccos(r_b / r) the half angle is beta = alpha2 - inv(phi), so
+h = r sin beta, x = r cos beta, and alpha1 = phi - beta = tan(phi) - alpha2.
+
+A section may be weakened (a crack, a spall): :func:`compliances` takes a function that
+returns the area and second moment of each section, so the defects live elsewhere.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+import numpy as np
+
+#: Sainsot, Velex, Duverger 2004, Table 1: coefficients (A, B, C, D, E, F) of L*, M*, P*, Q*.
+SAINSOT = {
+    "L": (-5.574e-5, -1.9986e-3, -2.3015e-4, 4.7702e-3, 0.0271, 6.8045),
+    "M": (60.111e-5, 28.100e-3, -83.431e-4, -9.9256e-3, 0.1624, 0.9086),
+    "P": (-50.952e-5, 185.50e-3, 0.0538e-4, 53.300e-3, 0.2895, 0.9236),
+    "Q": (-6.2042e-5, 9.0889e-3, -4.0964e-4, 7.8297e-3, -0.1472, 0.6904),
+}
+
+#: Gauss-Legendre nodes per integral: the integrands are smooth, 48 nodes give 1e-10.
+_NODES, _WEIGHTS = np.polynomial.legendre.leggauss(48)
+
+#: section(x, h) -> (A, I): area (m^2) and second moment (m^4) of the sections at x (m) of
+#: half-thickness h (m), arrays of one shape.
+Section = Callable[[np.ndarray, np.ndarray], "tuple[np.ndarray, np.ndarray]"]
+
+
+def involute(angle: np.ndarray) -> np.ndarray:
+    """inv(a) = tan(a) - a, rad."""
+    return np.tan(angle) - angle
+
+
+@dataclass(frozen=True)
+class Tooth:
+    """The tooth of one gear: z teeth, module m (m), pressure angle (rad), face width (m),
+    addendum and dedendum coefficients, bore radius (m) and where the beam starts."""
+
+    z: int
+    module: float
+    pressure_angle: float
+    face_width: float
+    addendum: float = 1.0
+    dedendum: float = 1.25
+    bore_radius: Optional[float] = None
+    root: str = "base_circle"
+
+    @property
+    def pitch_radius(self) -> float:
+        return self.module * self.z / 2.0
+
+    @property
+    def base_radius(self) -> float:
+        return self.pitch_radius * math.cos(self.pressure_angle)
+
+    @property
+    def tip_radius(self) -> float:
+        return self.pitch_radius + self.addendum * self.module
+
+    @property
+    def root_radius(self) -> float:
+        return self.pitch_radius - self.dedendum * self.module
+
+    @property
+    def alpha2(self) -> float:
+        """Half tooth angle at the base circle, rad."""
+        return math.pi / (2.0 * self.z) + float(involute(np.float64(self.pressure_angle)))
+
+    def flank(self, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(x, h) of the involute flank at radii r >= r_b, m."""
+        phi = np.arccos(np.clip(self.base_radius / r, -1.0, 1.0))
+        beta = self.alpha2 - involute(phi)
+        return r * np.cos(beta), r * np.sin(beta)
+
+    @property
+    def start(self) -> tuple[float, float, float]:
+        """(x0, h0, r0): where the beam is fixed, and the radius of the root used by the
+        fillet-foundation term. ``"base_circle"`` (Tian 2004; Chaari et al. 2009) fixes it at
+        the base circle or at the root circle where that is larger; ``"root_circle"`` extends
+        it down to the root circle with the base-circle thickness (a straight flank below the
+        involute, as in Ma et al. 2015's simplification)."""
+        rb, rf = self.base_radius, self.root_radius
+        if rf >= rb:
+            x, h = self.flank(np.array(rf))
+            return float(x), float(h), rf
+        x, h = self.flank(np.array(rb))
+        if self.root == "base_circle":
+            return float(x), float(h), rb
+        return float(x) - (rb - rf), float(h), rf
+
+    def contact(self, roll: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Contact points (x_c, h_c, alpha1) at roll distances ``roll`` = r_b tan(phi) along the
+        line of action from this gear's base tangent point, m and rad."""
+        phi = np.arctan(roll / self.base_radius)
+        r = self.base_radius / np.cos(phi)
+        x, h = self.flank(r)
+        return x, h, np.tan(phi) - self.alpha2
+
+    def profile(self, x: np.ndarray) -> np.ndarray:
+        """Half-thickness h(x) of the intact tooth at centre-line positions x >= x0, m."""
+        r_start = max(self.base_radius, self.root_radius)
+        # Radii crowded near the start of the involute, where h(x) bends most.
+        radii = r_start + (self.tip_radius - r_start) * np.linspace(0.0, 1.0, 4001) ** 2
+        xs, hs = self.flank(radii)
+        # Below the involute (the straight root flank) the thickness is the base circle's.
+        return np.where(x < xs[0], hs[0], np.interp(x, xs, hs))
+
+
+def intact_section(tooth: Tooth) -> Section:
+    """The uncracked rectangular section: A = 2 h L, I = (2h)^3 L / 12."""
+    width = tooth.face_width
+
+    def section(x: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return 2.0 * h * width, (2.0 * h) ** 3 * width / 12.0
+
+    return section
+
+
+def beam_compliances(
+    tooth: Tooth, roll: np.ndarray, young_modulus: float, poisson: float, section: Optional[Section] = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Bending, shear and axial compliances (m/N) of the tooth loaded at roll distances
+    ``roll`` (m): the three integrals of the module notes, by Gauss-Legendre in x."""
+    section = section or intact_section(tooth)
+    x_c, h_c, a1 = tooth.contact(np.asarray(roll, dtype=float))
+    x0 = tooth.start[0]
+    half = (x_c - x0) / 2.0
+    x = x0 + half[..., None] * (_NODES + 1.0)  # (positions, nodes)
+    dx = half[..., None] * _WEIGHTS
+    area, inertia = section(x, tooth.profile(x))
+    e, g = young_modulus, young_modulus / (2.0 * (1.0 + poisson))
+    cos1, sin1 = np.cos(a1)[..., None], np.sin(a1)[..., None]
+    arm = (x_c[..., None] - x) * cos1 - h_c[..., None] * sin1
+    bending = np.sum(arm**2 / (e * inertia) * dx, axis=-1)
+    shear = np.sum(1.2 * cos1**2 / (g * area) * dx, axis=-1)
+    axial = np.sum(sin1**2 / (e * area) * dx, axis=-1)
+    return bending, shear, axial
+
+
+def fillet_compliance(tooth: Tooth, roll: np.ndarray, young_modulus: float) -> np.ndarray:
+    """Fillet-foundation compliance of Sainsot et al. 2004 (module notes), m/N."""
+    x_c, h_c, a1 = tooth.contact(np.asarray(roll, dtype=float))
+    x0, h0, rf = tooth.start
+    theta_f = math.asin(h0 / rf) if h0 < rf else tooth.alpha2
+    bore = tooth.bore_radius if tooth.bore_radius is not None else 0.5 * rf
+    hfi = rf / bore
+    coef = {k: a / theta_f**2 + b * hfi**2 + c * hfi / theta_f + d / theta_f + e * hfi + f
+            for k, (a, b, c, d, e, f) in SAINSOT.items()}
+    u_f = x_c - h_c * np.tan(a1) - rf
+    s_f = 2.0 * rf * theta_f
+    ratio = u_f / s_f
+    return np.cos(a1) ** 2 / (young_modulus * tooth.face_width) * (
+        coef["L"] * ratio**2 + coef["M"] * ratio + coef["P"] * (1.0 + coef["Q"] * np.tan(a1) ** 2))
+
+
+def hertz_stiffness(young_modulus: float, poisson: float, width: float) -> float:
+    """Hertzian contact stiffness of Yang and Lin 1987, pi E L / (4 (1 - nu^2)), N/m; constant
+    along the path and independent of the radii of curvature."""
+    return math.pi * young_modulus * width / (4.0 * (1.0 - poisson**2))

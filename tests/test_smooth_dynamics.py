@@ -1,0 +1,101 @@
+"""simulate() with the potential-energy stiffness: the smooth-stiffness integrator's order, the
+paper's cepstral signature of a cracked pinion tooth, and ROSS as an independent reference."""
+
+import importlib
+import importlib.util
+import math
+import sys
+import types
+import warnings
+
+import numpy as np
+import pytest
+
+import gearcore
+from gearcore import _gearcore
+
+PAIR = gearcore.GearPair()
+MODEL = gearcore.PotentialEnergyStiffness(PAIR)
+
+
+def _run(substeps, duration=0.01, defects=()):
+    mesh = MODEL.timeline(PAIR, 550.0, defects)
+    f = 20.0 / PAIR.base_radius1
+    k0 = float(mesh.stiffness_at(np.zeros(1))[0])
+    mu = 2 * 0.05 * math.sqrt(PAIR.equivalent_mass / MODEL.mean)
+    q, *_ = _gearcore.integrate_sdof_smooth(mesh, PAIR.equivalent_mass, 0.0, mu, np.array([f]), None, 20_000.0,
+                                             substeps, round(duration * 20_000), u=f / k0)
+    return q, f / MODEL.mean
+
+
+def test_smooth_integrator_converges_at_second_order():
+    reference, static = _run(1280)
+    errors = [np.max(np.abs(_run(n)[0] - reference)) / static for n in (40, 80, 160)]
+    orders = [math.log2(a / b) for a, b in zip(errors, errors[1:])]
+    assert all(1.8 < o < 2.3 for o in orders), (errors, orders)
+
+
+def test_simulate_just_works_and_reports_the_smooth_stiffness():
+    result = gearcore.simulate(stiffness=MODEL, duration=0.02, discard=0.005)
+    assert np.all(np.isfinite(result.q))
+    # The static deflection of the mean stiffness, and a stiffness that varies within a zone.
+    assert np.mean(result.q) == pytest.approx(20.0 / PAIR.base_radius1 / MODEL.mean, rel=0.1)
+    assert len(np.unique(np.round(result.stiffness, -3))) > 20
+    with pytest.raises(ValueError, match="^stiffness"):
+        gearcore.simulate(stiffness=MODEL, model="torsional", duration=0.01)
+
+
+def test_a_cracked_pinion_tooth_raises_the_shaft_rahmonic():
+    crack = gearcore.ToothCrack.of_thickness(0.5, "pinion", 0, tooth_geometry=MODEL.tooth("pinion"))
+    fs = 5000.0
+    kw = dict(stiffness=MODEL, duration=1.0, fs=fs, substeps=60, discard=0.03)
+    levels = []
+    for defects in ((), (crack,)):
+        result = gearcore.simulate(defects=defects, **kw)
+        tau, c = gearcore.power_cepstrum(result.q, fs=fs)
+        levels.append(gearcore.rahmonic_amplitudes(tau, c, 1.0 / PAIR.shaft_frequencies(550.0)[0], 2).value)
+    assert np.all(levels[1] > 2.0 * levels[0]), levels
+
+
+def _ross_gear_module():
+    """ROSS's gear module without the package's __init__, whose imports (ccp, CoolProp, REFPROP
+    wrappers) have nothing to do with gears and pull in most of a thermodynamics stack."""
+    spec = importlib.util.find_spec("ross")
+    if spec is None:
+        pytest.skip("ross-rotordynamics is not installed (optional reference: pip install ross-rotordynamics)")
+    saved = sys.modules.get("ross")
+    package = types.ModuleType("ross")
+    package.__path__ = list(spec.submodule_search_locations)
+    sys.modules["ross"] = package
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return importlib.import_module("ross.gear_element"), importlib.import_module("ross.materials")
+    except Exception as err:  # an incompatible ROSS or one of its dependencies
+        pytest.skip(f"ross-rotordynamics cannot be imported here: {err!r}")
+    finally:
+        if saved is not None:
+            sys.modules["ross"] = saved
+
+
+def test_mesh_stiffness_against_ross():
+    """ROSS (GearElementTVMS, Ma et al. 2014) on the same pair. Its teeth include the trochoid
+    fillet between root and base circle (our default fixes the tooth at the base circle, and
+    the fillet-foundation term stands for the body below), it measures the fillet term's u_f
+    from the contact point instead of the load line's crossing of the centre line, and it maps
+    rotation to pressure angle linearly. So the mean stiffness agrees to 15 % and the shape
+    (peak over trough) to 25 %, not to the last percent."""
+    gear_element, materials = _ross_gear_module()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        steel = materials.Material(name="gear_steel_gc", rho=7800.0, E=2.068e11, Poisson=0.3)
+        bore = 2 * 0.5 * MODEL.tooth("pinion").start[2]
+        pinion = gear_element.GearElementTVMS(0, steel, 0.02, bore, 2e-3, 22, pr_angle=math.radians(20.0))
+        wheel = gear_element.GearElementTVMS(1, steel, 0.02, 2 * 0.5 * MODEL.tooth("wheel").start[2], 2e-3, 44,
+                                             pr_angle=math.radians(20.0))
+        mesh = gear_element.Mesh(pinion, wheel)
+        _, k_ross = mesh.get_stiffness_for_mesh_period(n_points=400)
+    k_ross = np.asarray(k_ross, dtype=float)
+    _, k = MODEL.cycle(400)
+    assert np.mean(k) == pytest.approx(np.mean(k_ross), rel=0.15)
+    assert np.max(k) / np.min(k) == pytest.approx(np.max(k_ross) / np.min(k_ross), rel=0.25)
