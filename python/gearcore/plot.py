@@ -266,3 +266,76 @@ def plot_overlay(healthy: Any, defect: Any, fs: float, gear: Optional[GearFreque
         ax.legend(loc="upper right", fontsize="small")
     ax.set_title(f"{kind.capitalize()}: {labels[0]} and {labels[1]}")
     return ax
+
+
+def _potential_energy(model: Any) -> Any:
+    from .potential_energy import PotentialEnergyStiffness
+
+    if not isinstance(model, PotentialEnergyStiffness):
+        raise TypeError(f"model: expected a PotentialEnergyStiffness, got {type(model).__name__}")
+    return model
+
+
+def plot_mesh_cycle(model: Any, defects: Sequence[Any] = (), tooth: int = 0, ax: Optional[Axes] = None) -> Axes:
+    """Single-pair and mesh stiffness over the mesh cycles of pinion tooth ``tooth``, healthy
+    and with ``defects`` (as Tian 2004 and Chaari et al. 2009 draw them); abscissa in mesh
+    periods from the tooth's entry into contact, k in N/m.
+
+    Examples
+    --------
+    >>> import gearcore, gearcore.plot
+    >>> model = gearcore.PotentialEnergyStiffness(gearcore.GearPair())
+    >>> ax = gearcore.plot.plot_mesh_cycle(model, [gearcore.ToothCrack("pinion", 0, 1e-3)])
+    >>> ax.get_ylabel()
+    'stiffness k, N/m'
+    """
+    model, ax = _potential_energy(model), _axes(ax)
+    tooth = _validate.integer("tooth", tooth, 0)
+    pair = model.pair
+    te = 1.0 / pair.mesh_frequency(550.0)
+    eps = model.contact_ratio
+    tau = np.linspace(-0.5, eps + 0.5, 1500)
+    t = (tooth + pair.z1 + tau) * te  # one pinion turn on: times stay >= 0 before entry
+    s = model.positions()
+    ax.plot(s, model.pair_curve(s), color="0.5", linestyle="--", linewidth=1.0, label="one pair, healthy")
+    ax.plot(tau, model.timeline(pair, 550.0).stiffness_at(t), color="tab:blue", label="mesh, healthy")
+    if defects:
+        ax.plot(tau, model.timeline(pair, 550.0, defects).stiffness_at(t), color="tab:red", label="mesh, with defects")
+    ax.set_xlabel("contact position, mesh periods from the tooth's entry")
+    ax.set_ylabel("stiffness k, N/m")
+    ax.legend(loc="lower right", fontsize="small")
+    return ax
+
+
+def plot_crack_reduction(model: Any, fractions: Any = None, angle: float = 45.0, ax: Optional[Axes] = None) -> Axes:
+    """Mesh stiffness reduction (%) of a root crack on pinion tooth 0 against its depth across
+    the tooth (% of the root thickness): the mean over the tooth's mesh cycles and the largest,
+    which falls in single contact.
+
+    Examples
+    --------
+    >>> import gearcore, gearcore.plot
+    >>> ax = gearcore.plot.plot_crack_reduction(gearcore.PotentialEnergyStiffness(gearcore.GearPair()))
+    >>> ax.get_xlabel()
+    'crack depth, % of the tooth thickness'
+    """
+    from .tooth_defects import ToothCrack
+
+    model, ax = _potential_energy(model), _axes(ax)
+    fractions = np.linspace(0.05, 0.5, 10) if fractions is None else _validate.float_array("fractions", fractions, 1)
+    pair = model.pair
+    te = 1.0 / pair.mesh_frequency(550.0)
+    t = np.linspace(-1.0, 1.0, 2001)[:-1] * te + pair.z1 * te  # cycles -1 and 0 of tooth 0
+    healthy = model.timeline(pair, 550.0).stiffness_at(t)
+    mean, peak = [], []
+    for f in fractions:
+        crack = ToothCrack.of_thickness(float(f), "pinion", 0, angle, tooth_geometry=model.tooth("pinion"))
+        reduction = 1.0 - model.timeline(pair, 550.0, [crack]).stiffness_at(t) / healthy
+        mean.append(100.0 * reduction.mean())
+        peak.append(100.0 * reduction.max())
+    ax.plot(100.0 * fractions, peak, marker="o", color="tab:red", label="largest (single contact)")
+    ax.plot(100.0 * fractions, mean, marker="s", color="tab:blue", label="mean over two cycles")
+    ax.set_xlabel("crack depth, % of the tooth thickness")
+    ax.set_ylabel("stiffness reduction, %")
+    ax.legend(loc="upper left", fontsize="small")
+    return ax
