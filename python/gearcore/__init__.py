@@ -18,6 +18,7 @@ from .hdf5 import StoredRun, read_run
 from .integration import newmark, propagate
 from .loads import PumpTorque
 from .periodic import SteadyState, steady_state
+from .potential_energy import PotentialEnergyStiffness
 from .readings import (
     GearFrequencies,
     PeakReading,
@@ -31,6 +32,7 @@ from .simulation import SimulationResult, default_substeps, simulate
 from .spectrum import power_spectrum, zoom_spectrum
 from .stiffness import FourierStiffness, RectangularStiffness, mesh_stiffness
 from .streaming import simulate_chunks
+from .tooth_defects import MissingTooth, ToothCrack, ToothSpall
 from .sweeps import SweepResult, grid, sweep
 from .welch import Welch, WelchAccumulator, WelchSpectrum
 from .synchronous import (
@@ -65,6 +67,8 @@ __all__ = [
     "GearPair",
     "Indicators",
     "LocalizedDefect",
+    "MissingTooth",
+    "PotentialEnergyStiffness",
     "PeakReading",
     "PumpTorque",
     "RectangularStiffness",
@@ -74,6 +78,8 @@ __all__ = [
     "StoredRun",
     "SweepResult",
     "SynchronousAverage",
+    "ToothCrack",
+    "ToothSpall",
     "Welch",
     "WelchAccumulator",
     "WelchSpectrum",

@@ -42,6 +42,7 @@ pub mod matrix_exponential;
 pub mod mesh_stiffness;
 pub mod newmark;
 pub mod spectral;
+pub mod tabulated_mesh;
 
 #[cfg(feature = "python")]
 mod bindings;
