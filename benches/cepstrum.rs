@@ -16,7 +16,9 @@ fn signal(n: usize) -> Vec<f64> {
     let mut state = 0x2545_f491_4f6c_dd1du64;
     (0..n)
         .map(|_| {
-            state = state.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
             (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         })
         .collect()
@@ -25,7 +27,13 @@ fn signal(n: usize) -> Vec<f64> {
 fn power_cepstrum(c: &mut Criterion) {
     let mut group = c.benchmark_group("power_cepstrum");
     group.sample_size(10);
-    let options = PowerCepstrumOptions { fs: 1.0, window: None, detrend: Detrend::Constant, scaling: Scaling::Spectrum, floor: POWER_FLOOR };
+    let options = PowerCepstrumOptions {
+        fs: 1.0,
+        window: None,
+        detrend: Detrend::Constant,
+        scaling: Scaling::Spectrum,
+        floor: POWER_FLOOR,
+    };
     for n in [1usize << 16, 1 << 20, 1 << 24, 1_000_003] {
         let x = signal(n);
         let mut work = x.clone();

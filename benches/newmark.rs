@@ -25,7 +25,10 @@ fn meshes() -> [(&'static str, RectangularMesh); 2] {
     pinion[0] = 0.7;
     [
         ("healthy", RectangularMesh::healthy(6e7, 3e7, 1.66, TE).unwrap()),
-        ("localized", RectangularMesh::new(6e7, 3e7, 1.66, TE, pinion, vec![1.0; 44]).unwrap()),
+        (
+            "localized",
+            RectangularMesh::new(6e7, 3e7, 1.66, TE, pinion, vec![1.0; 44]).unwrap(),
+        ),
     ]
 }
 
@@ -33,7 +36,11 @@ fn sdof_piecewise(c: &mut Criterion) {
     let mut group = c.benchmark_group("sdof_piecewise");
     group.sample_size(10);
     let force = [F];
-    let system = Sdof { mass: M_E, damping: Damping::new(0.0, mu()).unwrap(), force: Force::Constant(&force) };
+    let system = Sdof {
+        mass: M_E,
+        damping: Damping::new(0.0, mu()).unwrap(),
+        force: Force::Constant(&force),
+    };
     let grid = Grid::new(FS, 1).unwrap();
     for n in [100_000usize, 1_000_000, 10_000_000] {
         let (mut u, mut v, mut a) = (vec![1.0; n], vec![1.0; n], vec![1.0; n]);
@@ -42,7 +49,12 @@ fn sdof_piecewise(c: &mut Criterion) {
             group.bench_with_input(BenchmarkId::new(name, n), &n, |b, &n| {
                 b.iter(|| {
                     let mut state = SdofState::new(&mesh, &grid, 0, F / 6e7, 0.0).unwrap();
-                    let out = SdofOutput { u: &mut u, v: &mut v, a: &mut a, k: &mut [] };
+                    let out = SdofOutput {
+                        u: &mut u,
+                        v: &mut v,
+                        a: &mut a,
+                        k: &mut [],
+                    };
                     sdof::integrate(&system, Scheme::default(), &mesh, &grid, &mut state, n, out).unwrap();
                     state
                 })
@@ -52,7 +64,12 @@ fn sdof_piecewise(c: &mut Criterion) {
     group.finish();
 }
 
-fn ndof_run<T: gearcore::mesh_stiffness::Timeline>(system: &Ndof, timeline: &T, n_steps: usize, buffers: &mut [Vec<f64>; 3]) {
+fn ndof_run<T: gearcore::mesh_stiffness::Timeline>(
+    system: &Ndof,
+    timeline: &T,
+    n_steps: usize,
+    buffers: &mut [Vec<f64>; 3],
+) {
     let grid = Grid::new(FS, 1).unwrap();
     let u0 = vec![1e-5; system.n];
     let mut state = NdofState::new(system, timeline, &grid, 0, u0, vec![0.0; system.n]).unwrap();
@@ -72,14 +89,19 @@ fn torsional(c: &mut Criterion) {
         mass: &mass,
         damping: &zeros,
         stiffness: &zeros,
-        mesh: Some(MeshCoupling { direction: &direction, damping: Damping::new(0.0, mu()).unwrap() }),
+        mesh: Some(MeshCoupling {
+            direction: &direction,
+            damping: Damping::new(0.0, mu()).unwrap(),
+        }),
         force: Force::Constant(&force),
     };
     let [(_, mesh), _] = meshes();
     let n = 1_000_000;
     let mut buffers = [vec![1.0; 2 * n], vec![1.0; 2 * n], vec![1.0; 2 * n]];
     group.throughput(Throughput::Elements(n as u64));
-    group.bench_function(BenchmarkId::new("healthy", n), |b| b.iter(|| ndof_run(&system, &mesh, n, &mut buffers)));
+    group.bench_function(BenchmarkId::new("healthy", n), |b| {
+        b.iter(|| ndof_run(&system, &mesh, n, &mut buffers))
+    });
     group.finish();
 }
 
@@ -104,7 +126,14 @@ fn ndof_sizes(c: &mut Criterion) {
     let n_steps = 100_000;
     for n in [2usize, 8, 32] {
         let (m, damping, k, f) = chain(n);
-        let system = Ndof { n, mass: &m, damping: &damping, stiffness: &k, mesh: None, force: Force::Constant(&f) };
+        let system = Ndof {
+            n,
+            mass: &m,
+            damping: &damping,
+            stiffness: &k,
+            mesh: None,
+            force: Force::Constant(&f),
+        };
         let mut buffers = [vec![1.0; n * n_steps], vec![1.0; n * n_steps], vec![1.0; n * n_steps]];
         group.throughput(Throughput::Elements(n_steps as u64));
         group.bench_function(BenchmarkId::new("dof", n), |b| {

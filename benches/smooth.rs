@@ -15,14 +15,20 @@ const F: f64 = 967.0;
 const FS: f64 = 2e6; // internal = output rate: every step kept
 
 fn arched(eps: f64, samples: usize) -> Vec<f64> {
-    (0..samples).map(|i| 2.2e7 + 1.8e7 * (std::f64::consts::PI * i as f64 / (samples - 1) as f64).sin()).collect()
+    (0..samples)
+        .map(|i| 2.2e7 + 1.8e7 * (std::f64::consts::PI * i as f64 / (samples - 1) as f64).sin())
+        .collect()
 }
 
 fn smooth_vs_piecewise(c: &mut Criterion) {
     let mut group = c.benchmark_group("sdof_smooth_vs_piecewise");
     group.sample_size(10);
     let force = [F];
-    let system = Sdof { mass: M_E, damping: Damping::new(0.0, 2.0 * 0.05 * (M_E / 4.98e7f64).sqrt()).unwrap(), force: Force::Constant(&force) };
+    let system = Sdof {
+        mass: M_E,
+        damping: Damping::new(0.0, 2.0 * 0.05 * (M_E / 4.98e7f64).sqrt()).unwrap(),
+        force: Force::Constant(&force),
+    };
     let grid = Grid::new(FS, 1).unwrap();
     let eps = 1.656;
     let mut pinion = vec![0usize; 22];
@@ -37,7 +43,12 @@ fn smooth_vs_piecewise(c: &mut Criterion) {
     group.bench_with_input(BenchmarkId::new("smooth", n), &n, |b, &n| {
         b.iter(|| {
             let mut state = SdofState::new(&tabulated, &grid, 0, F / 6e7, 0.0).unwrap();
-            let out = SdofOutput { u: &mut u, v: &mut v, a: &mut a, k: &mut [] };
+            let out = SdofOutput {
+                u: &mut u,
+                v: &mut v,
+                a: &mut a,
+                k: &mut [],
+            };
             smooth::integrate(&system, Scheme::default(), &tabulated, &grid, &mut state, n, out).unwrap();
             state
         })
@@ -45,7 +56,12 @@ fn smooth_vs_piecewise(c: &mut Criterion) {
     group.bench_with_input(BenchmarkId::new("piecewise", n), &n, |b, &n| {
         b.iter(|| {
             let mut state = SdofState::new(&rectangular, &grid, 0, F / 6e7, 0.0).unwrap();
-            let out = SdofOutput { u: &mut u, v: &mut v, a: &mut a, k: &mut [] };
+            let out = SdofOutput {
+                u: &mut u,
+                v: &mut v,
+                a: &mut a,
+                k: &mut [],
+            };
             sdof::integrate(&system, Scheme::default(), &rectangular, &grid, &mut state, n, out).unwrap();
             state
         })

@@ -51,7 +51,10 @@ fn free(x0: f64, v0: f64, w: f64, zeta: f64, t: f64) -> (f64, f64) {
     let wd = w * (1.0 - zeta * zeta).sqrt();
     let (sn, cs) = (wd * t).sin_cos();
     let e = (-s * t).exp();
-    (e * (x0 * cs + (v0 + s * x0) / wd * sn), e * (v0 * cs - (w * w * x0 + s * v0) / wd * sn))
+    (
+        e * (x0 * cs + (v0 + s * x0) / wd * sn),
+        e * (v0 * cs - (w * w * x0 + s * v0) / wd * sn),
+    )
 }
 
 /// Exact (u, v) of `m u'' + c u' + k u = f` with constant coefficients after time `t`.
@@ -65,7 +68,11 @@ fn exact_constant(m: f64, c: f64, k: f64, f: f64, u0: f64, v0: f64, t: f64) -> (
 /// Start of segment j of the paper's wave, from the integer cycle count.
 fn breakpoint(j: u64) -> f64 {
     let n = (j / 2) as f64;
-    if j % 2 == 0 { n * TE } else { (n + (EPS - 1.0)) * TE }
+    if j % 2 == 0 {
+        n * TE
+    } else {
+        (n + (EPS - 1.0)) * TE
+    }
 }
 
 /// The exact solution of `m q'' + mu k(t) q' + k(t) q = F` for the healthy rectangular wave,
@@ -99,7 +106,12 @@ struct Run {
 fn run_sdof<T: Timeline>(system: &Sdof, timeline: &T, grid: &Grid, state: SdofState, n_out: usize) -> Run {
     let (mut u, mut v, mut a, mut k) = (vec![0.0; n_out], vec![0.0; n_out], vec![0.0; n_out], vec![0.0; n_out]);
     let mut state = state;
-    let out = SdofOutput { u: &mut u, v: &mut v, a: &mut a, k: &mut k };
+    let out = SdofOutput {
+        u: &mut u,
+        v: &mut v,
+        a: &mut a,
+        k: &mut k,
+    };
     sdof::integrate(system, Scheme::default(), timeline, grid, &mut state, n_out, out).unwrap();
     Run { u, v, a, k, state }
 }
@@ -120,7 +132,11 @@ fn constant_stiffness_errors(c: f64, f: f64, u0: f64, v0: f64, substeps: u64) ->
     let stiffness = ConstantStiffness(k);
     let grid = Grid::new(fs, substeps).unwrap();
     let force = [f];
-    let system = Sdof { mass: m, damping: Damping::new(c, 0.0).unwrap(), force: Force::Constant(&force) };
+    let system = Sdof {
+        mass: m,
+        damping: Damping::new(c, 0.0).unwrap(),
+        force: Force::Constant(&force),
+    };
     let state = SdofState::new(&stiffness, &grid, 0, u0, v0).unwrap();
     let run = run_sdof(&system, &stiffness, &grid, state, n_out);
     let scale_u = (u0 - f / k).abs().max(1e-300);
@@ -143,7 +159,10 @@ fn assert_second_order(label: &str, errors: &[(u64, f64)]) {
         let ((s0, e0), (s1, e1)) = (w[0], w[1]);
         let p = order(e0, e1, s1 as f64 / s0 as f64);
         println!("{label}: substeps {s0} -> {s1}: error {e0:.3e} -> {e1:.3e}, order {p:.3}");
-        assert!((1.9..2.1).contains(&p), "{label}: observed order {p} between substeps {s0} and {s1}");
+        assert!(
+            (1.9..2.1).contains(&p),
+            "{label}: observed order {p} between substeps {s0} and {s1}"
+        );
     }
 }
 
@@ -181,8 +200,18 @@ fn constant_load_step_response_with_damping_matches_the_closed_form_to_second_or
     let stiffness = ConstantStiffness(k);
     let grid = Grid::new(1000.0, 8).unwrap();
     let force = [f];
-    let system = Sdof { mass: m, damping: Damping::new(c, 0.0).unwrap(), force: Force::Constant(&force) };
-    let run = run_sdof(&system, &stiffness, &grid, SdofState::new(&stiffness, &grid, 0, 0.0, 0.0).unwrap(), 2000);
+    let system = Sdof {
+        mass: m,
+        damping: Damping::new(c, 0.0).unwrap(),
+        force: Force::Constant(&force),
+    };
+    let run = run_sdof(
+        &system,
+        &stiffness,
+        &grid,
+        SdofState::new(&stiffness, &grid, 0, 0.0, 0.0).unwrap(),
+        2000,
+    );
     assert!((run.u[1999] - f / k).abs() < 1e-9 * f / k);
 }
 
@@ -193,10 +222,25 @@ fn undamped_free_vibration_keeps_its_energy_to_rounding() {
     let stiffness = ConstantStiffness(k);
     let grid = Grid::new(20_000.0, 7).unwrap();
     let force = [0.0];
-    let system = Sdof { mass: m, damping: Damping::new(0.0, 0.0).unwrap(), force: Force::Constant(&force) };
-    let run = run_sdof(&system, &stiffness, &grid, SdofState::new(&stiffness, &grid, 0, 1e-5, 0.3).unwrap(), 20_000);
+    let system = Sdof {
+        mass: m,
+        damping: Damping::new(0.0, 0.0).unwrap(),
+        force: Force::Constant(&force),
+    };
+    let run = run_sdof(
+        &system,
+        &stiffness,
+        &grid,
+        SdofState::new(&stiffness, &grid, 0, 1e-5, 0.3).unwrap(),
+        20_000,
+    );
     let e0 = 0.5 * m * 0.3f64.powi(2) + 0.5 * k * 1e-10;
-    let drift = run.u.iter().zip(&run.v).map(|(u, v)| ((0.5 * m * v * v + 0.5 * k * u * u) - e0).abs() / e0).fold(0.0, f64::max);
+    let drift = run
+        .u
+        .iter()
+        .zip(&run.v)
+        .map(|(u, v)| ((0.5 * m * v * v + 0.5 * k * u * u) - e0).abs() / e0)
+        .fold(0.0, f64::max);
     assert!(drift < 1e-11, "relative energy drift {drift:.3e}");
 }
 
@@ -208,14 +252,29 @@ fn paper_error(fs: f64, substeps: u64, duration: f64) -> f64 {
     let mesh = paper_mesh();
     let grid = Grid::new(fs, substeps).unwrap();
     let force = [F];
-    let system = Sdof { mass: M_E, damping: Damping::new(0.0, mu()).unwrap(), force: Force::Constant(&force) };
+    let system = Sdof {
+        mass: M_E,
+        damping: Damping::new(0.0, mu()).unwrap(),
+        force: Force::Constant(&force),
+    };
     let n_out = (duration * fs).round() as usize;
     let u0 = F / K_MAX; // k(0+) = k_max
-    let run = run_sdof(&system, &mesh, &grid, SdofState::new(&mesh, &grid, 0, u0, 0.0).unwrap(), n_out);
+    let run = run_sdof(
+        &system,
+        &mesh,
+        &grid,
+        SdofState::new(&mesh, &grid, 0, u0, 0.0).unwrap(),
+        n_out,
+    );
     let times: Vec<f64> = (0..n_out).map(|i| grid.time(i as u64 * substeps)).collect();
     let exact = exact_paper(mu(), u0, 0.0, &times);
     let static_deflection = F / K_M;
-    run.u.iter().zip(&exact).map(|(q, (qe, _))| (q - qe).abs()).fold(0.0, f64::max) / static_deflection
+    run.u
+        .iter()
+        .zip(&exact)
+        .map(|(q, (qe, _))| (q - qe).abs())
+        .fold(0.0, f64::max)
+        / static_deflection
 }
 
 #[test]
@@ -234,7 +293,10 @@ fn paper_case_converges_at_second_order_against_the_exact_piecewise_solution() {
         let ((s0, e0), (s1, e1)) = (w[0], w[1]);
         let p = order(e0, e1, s1 as f64 / s0 as f64);
         println!("paper case: order between {s0} and {s1} substeps: {p:.3}");
-        assert!((1.8..2.3).contains(&p), "observed order {p} between substeps {s0} and {s1}");
+        assert!(
+            (1.8..2.3).contains(&p),
+            "observed order {p} between substeps {s0} and {s1}"
+        );
     }
     // MODEL.md section 4: 2.3e-1, 9.7e-3, 6.1e-4 at 200, 1000, 4000 steps per mesh period.
     let (e200, e1000, e4000) = (errors[0].1, errors[1].1, errors[2].1);
@@ -268,9 +330,19 @@ fn accuracy_is_second_order_on_the_acceleration_too() {
     for substeps in [10u64, 40] {
         let grid = Grid::new(fs, substeps).unwrap();
         let force = [F];
-        let system = Sdof { mass: M_E, damping: Damping::new(0.0, mu()).unwrap(), force: Force::Constant(&force) };
+        let system = Sdof {
+            mass: M_E,
+            damping: Damping::new(0.0, mu()).unwrap(),
+            force: Force::Constant(&force),
+        };
         let n_out = 1000;
-        let run = run_sdof(&system, &mesh, &grid, SdofState::new(&mesh, &grid, 0, F / K_MAX, 0.0).unwrap(), n_out);
+        let run = run_sdof(
+            &system,
+            &mesh,
+            &grid,
+            SdofState::new(&mesh, &grid, 0, F / K_MAX, 0.0).unwrap(),
+            n_out,
+        );
         let times: Vec<f64> = (0..n_out).map(|i| grid.time(i as u64 * substeps)).collect();
         let exact = exact_paper(mu(), F / K_MAX, 0.0, &times);
         let mut e = 0.0f64;
@@ -318,7 +390,11 @@ fn sdof_run_in_chunks_is_bit_identical_to_one_run() {
     let mesh = paper_mesh();
     let grid = Grid::new(fs, substeps).unwrap();
     let force = [F];
-    let system = Sdof { mass: M_E, damping: Damping::new(0.0, mu()).unwrap(), force: Force::Constant(&force) };
+    let system = Sdof {
+        mass: M_E,
+        damping: Damping::new(0.0, mu()).unwrap(),
+        force: Force::Constant(&force),
+    };
     let start = SdofState::new(&mesh, &grid, 0, F / K_MAX, 0.0).unwrap();
     let whole = run_sdof(&system, &mesh, &grid, start, n_out);
 
@@ -335,7 +411,10 @@ fn sdof_run_in_chunks_is_bit_identical_to_one_run() {
         // A state rebuilt from (step, u, v) alone continues the same way.
         let rebuilt = SdofState::new(&mesh, &grid, part.state.position.step, part.state.u, part.state.v).unwrap();
         assert_eq!(rebuilt, part.state, "rebuilt state at sample {to}");
-        assert_eq!(part.state.position, Position::at_step(&mesh, &grid, to as u64 * substeps));
+        assert_eq!(
+            part.state.position,
+            Position::at_step(&mesh, &grid, to as u64 * substeps)
+        );
         state = part.state;
         from = to;
     }
@@ -355,7 +434,11 @@ fn sdof_chunks_on_a_grid_of_te_over_n_are_bit_identical() {
     let mesh = paper_mesh();
     let grid = Grid::new(fs, substeps).unwrap();
     let force = [F];
-    let system = Sdof { mass: M_E, damping: Damping::new(0.0, mu()).unwrap(), force: Force::Constant(&force) };
+    let system = Sdof {
+        mass: M_E,
+        damping: Damping::new(0.0, mu()).unwrap(),
+        force: Force::Constant(&force),
+    };
     let start = SdofState::new(&mesh, &grid, 0, F / K_MAX, 0.0).unwrap();
     let n_out = 3000;
     let whole = run_sdof(&system, &mesh, &grid, start, n_out);
@@ -378,7 +461,10 @@ fn torsional_system<'a>(direction: &'a [f64], force: &'a [f64], zeros: &'a [f64]
         mass,
         damping: zeros,
         stiffness: zeros,
-        mesh: Some(MeshCoupling { direction, damping: Damping::new(0.0, mu()).unwrap() }),
+        mesh: Some(MeshCoupling {
+            direction,
+            damping: Damping::new(0.0, mu()).unwrap(),
+        }),
         force: Force::Constant(force),
     }
 }
@@ -393,9 +479,19 @@ struct NRun {
 
 fn run_ndof<T: Timeline>(system: &Ndof, timeline: &T, grid: &Grid, state: NdofState, n_out: usize) -> NRun {
     let n = system.n;
-    let (mut u, mut v, mut a, mut k) = (vec![0.0; n_out * n], vec![0.0; n_out * n], vec![0.0; n_out * n], vec![0.0; n_out]);
+    let (mut u, mut v, mut a, mut k) = (
+        vec![0.0; n_out * n],
+        vec![0.0; n_out * n],
+        vec![0.0; n_out * n],
+        vec![0.0; n_out],
+    );
     let mut state = state;
-    let out = NdofOutput { u: &mut u, v: &mut v, a: &mut a, k: &mut k };
+    let out = NdofOutput {
+        u: &mut u,
+        v: &mut v,
+        a: &mut a,
+        k: &mut k,
+    };
     ndof::integrate(system, Scheme::default(), timeline, grid, &mut state, n_out, out).unwrap();
     NRun { u, v, a, k, state }
 }
@@ -460,13 +556,29 @@ fn torsional_two_dof_gives_the_elastic_mode_of_the_sdof_to_rounding() {
     let (direction, force, zeros, mass) = ([R1, R2], torsional_load(), [0.0; 4], [J1, 0.0, 0.0, J2]);
     let system = torsional_system(&direction, &force, &zeros, &mass);
     let q0 = F / K_MAX;
-    let two = run_ndof(&system, &mesh, &grid, NdofState::new(&system, &mesh, &grid, 0, torsional_start(q0), vec![0.0; 2]).unwrap(), n_out);
+    let two = run_ndof(
+        &system,
+        &mesh,
+        &grid,
+        NdofState::new(&system, &mesh, &grid, 0, torsional_start(q0), vec![0.0; 2]).unwrap(),
+        n_out,
+    );
 
     let f_elastic = m_e * (R1 * force[0] / J1 + R2 * force[1] / J2);
     assert!((f_elastic - F).abs() < 1e-12 * F);
     let f_arr = [f_elastic];
-    let one_system = Sdof { mass: m_e, damping: Damping::new(0.0, mu()).unwrap(), force: Force::Constant(&f_arr) };
-    let one = run_sdof(&one_system, &mesh, &grid, SdofState::new(&mesh, &grid, 0, q0, 0.0).unwrap(), n_out);
+    let one_system = Sdof {
+        mass: m_e,
+        damping: Damping::new(0.0, mu()).unwrap(),
+        force: Force::Constant(&f_arr),
+    };
+    let one = run_sdof(
+        &one_system,
+        &mesh,
+        &grid,
+        SdofState::new(&mesh, &grid, 0, q0, 0.0).unwrap(),
+        n_out,
+    );
 
     let scale = F / K_M;
     let (mut eq, mut ev, mut ea, mut rigid) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
@@ -484,7 +596,10 @@ fn torsional_two_dof_gives_the_elastic_mode_of_the_sdof_to_rounding() {
         rigid = rigid.max((J1 * t1 / R1 - J2 * t2 / R2).abs() / (J1 * t1 / R1).abs());
     }
     println!("2-DOF vs SDOF: q {eq:.2e}, v {ev:.2e}, a {ea:.2e} (scaled); rigid-body drift {rigid:.2e}");
-    assert!(eq < 1e-10 && ev < 1e-10 && ea < 1e-10, "q {eq:.2e} v {ev:.2e} a {ea:.2e}");
+    assert!(
+        eq < 1e-10 && ev < 1e-10 && ea < 1e-10,
+        "q {eq:.2e} v {ev:.2e} a {ea:.2e}"
+    );
     // A load balanced to rounding (T2 = T1 r2 / r1 in floating point) forces the free rigid-body
     // mode by ~1e-16 of the torque: a drift of ~1e-8 of the elastic angle after 0.2 s, growing
     // as t^2. Bounded here only to catch a real forcing of that mode.
@@ -532,7 +647,11 @@ fn chain_errors(chain: &Chain, split_mesh: bool, substeps: u64) -> f64 {
     let mass = [m, 0.0, 0.0, 0.0, m, 0.0, 0.0, 0.0, m];
     let kfull = [2.0 * k, -k, 0.0, -k, 2.0 * k, -k, 0.0, -k, 2.0 * k];
     // Optionally the spring between masses 1 and 2 enters as the "mesh" term k d d^T.
-    let k0: [f64; 9] = if split_mesh { [k, 0.0, 0.0, 0.0, k, -k, 0.0, -k, 2.0 * k] } else { kfull };
+    let k0: [f64; 9] = if split_mesh {
+        [k, 0.0, 0.0, 0.0, k, -k, 0.0, -k, 2.0 * k]
+    } else {
+        kfull
+    };
     let c0: Vec<f64> = (0..9).map(|i| chain.a * mass[i] + chain.b * k0[i]).collect();
     let direction = [1.0, -1.0, 0.0];
     let system = Ndof {
@@ -541,7 +660,10 @@ fn chain_errors(chain: &Chain, split_mesh: bool, substeps: u64) -> f64 {
         damping: &c0,
         stiffness: &k0,
         mesh: if split_mesh {
-            Some(MeshCoupling { direction: &direction, damping: Damping::new(0.0, chain.b).unwrap() })
+            Some(MeshCoupling {
+                direction: &direction,
+                damping: Damping::new(0.0, chain.b).unwrap(),
+            })
         } else {
             None
         },
@@ -552,7 +674,13 @@ fn chain_errors(chain: &Chain, split_mesh: bool, substeps: u64) -> f64 {
     let grid = Grid::new(fs, substeps).unwrap();
     let (u0, v0) = ([1e-3, -2e-3, 5e-4], [0.0, 0.1, -0.05]);
     let n_out = 250;
-    let run = run_ndof(&system, &timeline, &grid, NdofState::new(&system, &timeline, &grid, 0, u0.to_vec(), v0.to_vec()).unwrap(), n_out);
+    let run = run_ndof(
+        &system,
+        &timeline,
+        &grid,
+        NdofState::new(&system, &timeline, &grid, 0, u0.to_vec(), v0.to_vec()).unwrap(),
+        n_out,
+    );
     let mut e = 0.0f64;
     for s in 0..n_out {
         let (u, _v) = chain.exact(u0, v0, s as f64 / fs);
@@ -566,9 +694,18 @@ fn chain_errors(chain: &Chain, split_mesh: bool, substeps: u64) -> f64 {
 #[test]
 fn three_dof_chain_with_constant_matrices_matches_its_modal_solution() {
     // w_1 = 100 sqrt(2 - sqrt 2) = 76.5 rad/s ... w_3 = 184.8 rad/s.
-    let chain = Chain { m: 1.5, k: 1.5e4, a: 0.8, b: 2e-4, f: [3.0, 0.0, -1.0] };
+    let chain = Chain {
+        m: 1.5,
+        k: 1.5e4,
+        a: 0.8,
+        b: 2e-4,
+        f: [3.0, 0.0, -1.0],
+    };
     for split in [false, true] {
-        let errors: Vec<(u64, f64)> = [4u64, 8, 16].iter().map(|&s| (s, chain_errors(&chain, split, s))).collect();
+        let errors: Vec<(u64, f64)> = [4u64, 8, 16]
+            .iter()
+            .map(|&s| (s, chain_errors(&chain, split, s)))
+            .collect();
         println!("chain (mesh term: {split}): {errors:?}");
         assert!(errors[2].1 < 1e-3, "{errors:?}");
         assert_second_order(if split { "chain with mesh term" } else { "chain" }, &errors);
@@ -578,7 +715,13 @@ fn three_dof_chain_with_constant_matrices_matches_its_modal_solution() {
 #[test]
 fn chain_modal_reference_is_consistent() {
     // The reference itself: modes are orthonormal and satisfy K phi = w^2 M phi.
-    let chain = Chain { m: 1.5, k: 1.5e4, a: 0.0, b: 0.0, f: [0.0; 3] };
+    let chain = Chain {
+        m: 1.5,
+        k: 1.5e4,
+        a: 0.0,
+        b: 0.0,
+        f: [0.0; 3],
+    };
     let k = chain.k;
     let kfull = [[2.0 * k, -k, 0.0], [-k, 2.0 * k, -k], [0.0, -k, 2.0 * k]];
     for j in 0..3 {

@@ -21,7 +21,10 @@ pub type Result<T> = std::result::Result<T, GearError>;
 
 impl GearError {
     pub fn invalid(name: impl Into<String>, expected: impl Into<String>) -> Self {
-        GearError::InvalidArgument { name: name.into(), expected: expected.into() }
+        GearError::InvalidArgument {
+            name: name.into(),
+            expected: expected.into(),
+        }
     }
 }
 
@@ -65,7 +68,10 @@ pub(crate) fn check_non_negative(name: &str, x: f64) -> Result<()> {
 pub(crate) fn check_finite(name: &str, xs: &[f64]) -> Result<()> {
     match xs.iter().position(|x| !x.is_finite()) {
         None => Ok(()),
-        Some(i) => Err(GearError::invalid(name, format!("finite values, got {} at index {i}", xs[i]))),
+        Some(i) => Err(GearError::invalid(
+            name,
+            format!("finite values, got {} at index {i}", xs[i]),
+        )),
     }
 }
 

@@ -16,7 +16,11 @@ pub enum Force<'a> {
     /// The same load at all times (`dim` values).
     Constant(&'a [f64]),
     /// Samples every `interval` s; `values` starts with sample `first` (at `first * interval` s).
-    Sampled { interval: f64, first: u64, values: &'a [f64] },
+    Sampled {
+        interval: f64,
+        first: u64,
+        values: &'a [f64],
+    },
 }
 
 impl<'a> Force<'a> {
@@ -25,11 +29,18 @@ impl<'a> Force<'a> {
         match *self {
             Force::Constant(values) => {
                 if values.len() != dim {
-                    return Err(GearError::invalid("force", format!("{dim} values, got {}", values.len())));
+                    return Err(GearError::invalid(
+                        "force",
+                        format!("{dim} values, got {}", values.len()),
+                    ));
                 }
                 check_finite("force", values)
             }
-            Force::Sampled { interval, first, values } => {
+            Force::Sampled {
+                interval,
+                first,
+                values,
+            } => {
                 check_positive("force interval", interval)?;
                 if dim == 0 || values.len() % dim != 0 || values.is_empty() {
                     return Err(GearError::invalid("force", format!("samples of {dim} values each")));
@@ -58,7 +69,11 @@ impl<'a> Force<'a> {
     pub fn eval(&self, t: f64, out: &mut [f64]) {
         match *self {
             Force::Constant(values) => out.copy_from_slice(values),
-            Force::Sampled { interval, first, values } => {
+            Force::Sampled {
+                interval,
+                first,
+                values,
+            } => {
                 let dim = out.len();
                 let (i, w) = sample_weight(t / interval, first, values.len() / dim);
                 let lo = &values[i * dim..(i + 1) * dim];
@@ -110,7 +125,11 @@ mod tests {
     #[test]
     fn sampled_force_is_exact_on_samples_and_linear_between() {
         let values = [0.0, 10.0, 30.0];
-        let f = Force::Sampled { interval: 0.1, first: 0, values: &values };
+        let f = Force::Sampled {
+            interval: 0.1,
+            first: 0,
+            values: &values,
+        };
         assert_eq!(f.scalar(0.1), 10.0);
         assert_eq!(f.scalar(3.0 * 0.1), 30.0);
         assert!((f.scalar(0.15) - 20.0).abs() < 1e-12);
@@ -121,8 +140,16 @@ mod tests {
     #[test]
     fn a_window_of_samples_reads_the_same_loads_as_all_of_them() {
         let all: Vec<f64> = (0..1000).map(|i| (i as f64 * 0.37).sin()).collect();
-        let whole = Force::Sampled { interval: 1e-3, first: 0, values: &all };
-        let window = Force::Sampled { interval: 1e-3, first: 400, values: &all[400..520] };
+        let whole = Force::Sampled {
+            interval: 1e-3,
+            first: 0,
+            values: &all,
+        };
+        let window = Force::Sampled {
+            interval: 1e-3,
+            first: 400,
+            values: &all[400..520],
+        };
         assert!(window.validate(1, 0.4, 0.519).is_ok());
         assert!(window.validate(1, 0.39, 0.5).is_err());
         assert!(window.validate(1, 0.45, 0.52).is_err());
@@ -135,7 +162,11 @@ mod tests {
     #[test]
     fn vector_force_interpolates_each_component() {
         let values = [0.0, 1.0, 2.0, 3.0];
-        let f = Force::Sampled { interval: 1.0, first: 0, values: &values };
+        let f = Force::Sampled {
+            interval: 1.0,
+            first: 0,
+            values: &values,
+        };
         let mut out = [0.0; 2];
         f.eval(0.5, &mut out);
         assert_eq!(out, [1.0, 2.0]);

@@ -30,7 +30,9 @@ const THETA_13: f64 = 5.371920351148152;
 
 /// The operator 1-norm, the largest absolute column sum.
 fn norm_1(a: &Mat<f64>) -> f64 {
-    (0..a.ncols()).map(|j| (0..a.nrows()).map(|i| a[(i, j)].abs()).sum::<f64>()).fold(0.0, f64::max)
+    (0..a.ncols())
+        .map(|j| (0..a.nrows()).map(|i| a[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max)
 }
 
 /// e^A of a square matrix with finite entries.
@@ -38,7 +40,11 @@ pub fn expm(a: &Mat<f64>) -> Mat<f64> {
     let n = a.nrows();
     let norm = norm_1(a);
     // A / 2^s has a 1-norm of at most theta_13.
-    let s = if norm > THETA_13 { (norm / THETA_13).log2().ceil() as i32 } else { 0 };
+    let s = if norm > THETA_13 {
+        (norm / THETA_13).log2().ceil() as i32
+    } else {
+        0
+    };
     let scaled = a * faer::Scale(0.5f64.powi(s));
     let identity = Mat::<f64>::identity(n, n);
     let a2 = &scaled * &scaled;

@@ -49,7 +49,11 @@ pub struct ConstantStiffness(pub f64);
 
 impl Timeline for ConstantStiffness {
     fn segment_start(&self, j: u64) -> f64 {
-        if j == 0 { 0.0 } else { f64::INFINITY }
+        if j == 0 {
+            0.0
+        } else {
+            f64::INFINITY
+        }
     }
     fn segment_stiffness(&self, _j: u64) -> f64 {
         self.0
@@ -106,7 +110,14 @@ impl RectangularMesh {
                 return Err(GearError::invalid(name, format!("stiffness factors > 0, got {f}")));
             }
         }
-        Ok(Self { k_max, k_min, mesh_period, double_fraction: contact_ratio - 1.0, pinion, wheel })
+        Ok(Self {
+            k_max,
+            k_min,
+            mesh_period,
+            double_fraction: contact_ratio - 1.0,
+            pinion,
+            wheel,
+        })
     }
 
     /// A healthy mesh: every factor 1.
@@ -169,7 +180,13 @@ impl Timeline for RectangularMesh {
     /// a healthy or uniformly worn pair, Z1 cycles for a pinion defect, the hunting-tooth
     /// period lcm(Z1, Z2) for defects on both gears.
     fn period_segments(&self) -> u64 {
-        let cycles = |factors: &[f64]| if factors.iter().all(|f| *f == factors[0]) { 1 } else { factors.len() as u64 };
+        let cycles = |factors: &[f64]| {
+            if factors.iter().all(|f| *f == factors[0]) {
+                1
+            } else {
+                factors.len() as u64
+            }
+        };
         let (a, b) = (cycles(&self.pinion), cycles(&self.wheel));
         let gcd = |mut x: u64, mut y: u64| {
             while y != 0 {
@@ -210,7 +227,12 @@ impl FourierMesh {
             })
             .unzip();
         let mean = k_max * e + k_min * (1.0 - e);
-        Ok(Self { mean, mesh_period, cos_coef, sin_coef })
+        Ok(Self {
+            mean,
+            mesh_period,
+            cos_coef,
+            sin_coef,
+        })
     }
 
     /// k(t) in N/m.
@@ -297,7 +319,11 @@ mod tests {
         for frac in [0.1, 0.3, 0.5, 0.8, 0.95] {
             let t = (5.0 + frac) * TE;
             let exact = wave.segment_stiffness(wave.segment_at(t));
-            assert!((series.at(t) - exact).abs() < 1e-2 * exact, "at {frac}: {}", series.at(t));
+            assert!(
+                (series.at(t) - exact).abs() < 1e-2 * exact,
+                "at {frac}: {}",
+                series.at(t)
+            );
         }
     }
 

@@ -57,7 +57,10 @@ impl TabulatedMesh {
             ));
         }
         if samples < 4 {
-            return Err(GearError::invalid("samples", format!("at least 4 samples per curve, got {samples}")));
+            return Err(GearError::invalid(
+                "samples",
+                format!("at least 4 samples per curve, got {samples}"),
+            ));
         }
         for (name, classes) in [("pinion_class", &pinion_class), ("wheel_class", &wheel_class)] {
             if classes.is_empty() {
@@ -70,7 +73,10 @@ impl TabulatedMesh {
         if expected != Some(curves.len()) {
             return Err(GearError::invalid(
                 "curves",
-                format!("{n_pinion} x {n_wheel} curves of {samples} samples, got {} values", curves.len()),
+                format!(
+                    "{n_pinion} x {n_wheel} curves of {samples} samples, got {} values",
+                    curves.len()
+                ),
             ));
         }
         check_finite("curves", &curves)?;
@@ -138,7 +144,11 @@ impl TabulatedMesh {
 
     /// Cycles after which the tooth classes repeat (1 for a gear whose teeth are all alike).
     fn cycles(classes: &[usize]) -> u64 {
-        if classes.iter().all(|c| *c == classes[0]) { 1 } else { classes.len() as u64 }
+        if classes.iter().all(|c| *c == classes[0]) {
+            1
+        } else {
+            classes.len() as u64
+        }
     }
 }
 
@@ -229,7 +239,11 @@ mod tests {
         for s in [0.0, 0.013, 0.4, 0.777, 1.2, 1.59, 1.6] {
             let exact = 2e7 + 1e7 * s * (eps - s);
             // The end intervals use linear ghost points: exact only to the quadratic's curvature.
-            let tol = if s < eps / 32.0 || s > eps - eps / 32.0 { 2e-4 } else { 1e-12 };
+            let tol = if s < eps / 32.0 || s > eps - eps / 32.0 {
+                2e-4
+            } else {
+                1e-12
+            };
             assert!((mesh.pair_stiffness(0, s) - exact).abs() < tol * exact, "s = {s}");
         }
     }

@@ -1,6 +1,8 @@
 //! Bindings of the mesh stiffness timelines and the Newmark integrators.
 
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
@@ -9,11 +11,11 @@ use crate::error::{try_zeros, GearError};
 use crate::force::Force;
 use crate::mesh_stiffness::{self as ms, Timeline};
 use crate::newmark::ndof::{self, MeshCoupling, Ndof, NdofOutput, NdofState};
-use crate::newmark::sdof::{self, Damping, Method, Sdof, SdofOutput, SdofState};
 use crate::newmark::parallel::integrate_overlapped;
 use crate::newmark::periodic;
-use numpy::Complex64;
+use crate::newmark::sdof::{self, Damping, Method, Sdof, SdofOutput, SdofState};
 use crate::newmark::{Grid, Position, Scheme};
+use numpy::Complex64;
 
 /// RectangularMesh(k_max, k_min, contact_ratio, mesh_period, pinion, wheel)
 ///
@@ -26,7 +28,14 @@ pub struct RectangularMesh(ms::RectangularMesh);
 impl RectangularMesh {
     #[new]
     #[pyo3(signature = (k_max, k_min, contact_ratio, mesh_period, pinion, wheel))]
-    fn new(k_max: f64, k_min: f64, contact_ratio: f64, mesh_period: f64, pinion: Vec<f64>, wheel: Vec<f64>) -> PyResult<Self> {
+    fn new(
+        k_max: f64,
+        k_min: f64,
+        contact_ratio: f64,
+        mesh_period: f64,
+        pinion: Vec<f64>,
+        wheel: Vec<f64>,
+    ) -> PyResult<Self> {
         ms::RectangularMesh::new(k_max, k_min, contact_ratio, mesh_period, pinion, wheel)
             .map(Self)
             .map_err(to_py_err)
@@ -67,7 +76,9 @@ impl FourierMesh {
     #[new]
     #[pyo3(signature = (k_max, k_min, contact_ratio, mesh_period, harmonics))]
     fn new(k_max: f64, k_min: f64, contact_ratio: f64, mesh_period: f64, harmonics: usize) -> PyResult<Self> {
-        ms::FourierMesh::new(k_max, k_min, contact_ratio, mesh_period, harmonics).map(Self).map_err(to_py_err)
+        ms::FourierMesh::new(k_max, k_min, contact_ratio, mesh_period, harmonics)
+            .map(Self)
+            .map_err(to_py_err)
     }
 
     /// k(t) at each time (s), N/m.
@@ -97,15 +108,24 @@ impl StiffnessArg {
         if let Ok(k) = obj.extract::<f64>() {
             return Ok(StiffnessArg::Constant(k));
         }
-        Err(PyTypeError::new_err("stiffness: expected a RectangularMesh, a FourierMesh or a float"))
+        Err(PyTypeError::new_err(
+            "stiffness: expected a RectangularMesh, a FourierMesh or a float",
+        ))
     }
 }
 
 fn force_from(values: &[f64], interval: Option<f64>, first: u64, dim: usize) -> Result<Force<'_>, GearError> {
     match interval {
-        Some(interval) => Ok(Force::Sampled { interval, first, values }),
+        Some(interval) => Ok(Force::Sampled {
+            interval,
+            first,
+            values,
+        }),
         None if values.len() == dim => Ok(Force::Constant(values)),
-        None => Err(GearError::invalid("force", format!("{dim} values for a constant load, or a force_interval"))),
+        None => Err(GearError::invalid(
+            "force",
+            format!("{dim} values for a constant load, or a force_interval"),
+        )),
     }
 }
 
@@ -114,12 +134,20 @@ fn parse_method(method: &str) -> PyResult<bool> {
     match method {
         "newmark" => Ok(false),
         "exact" => Ok(true),
-        _ => Err(to_py_err(GearError::invalid("method", format!("'newmark' or 'exact', got {method:?}")))),
+        _ => Err(to_py_err(GearError::invalid(
+            "method",
+            format!("'newmark' or 'exact', got {method:?}"),
+        ))),
     }
 }
 
-type SdofResult<'py> =
-    (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, (u64, f64, f64));
+type SdofResult<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    (u64, f64, f64),
+);
 
 /// integrate_sdof(stiffness, mass, damping_constant, damping_proportional, force, force_interval,
 ///                fs, substeps, n_out, step=0, u=0.0, v=0.0, record=True, record_stiffness=True,
@@ -166,7 +194,11 @@ pub fn integrate_sdof<'py>(
     let k_len = if record_stiffness { len } else { 0 };
     let arrays = [zeros(py, len)?, zeros(py, len)?, zeros(py, len)?, zeros(py, k_len)?];
     // SAFETY: the arrays were just created here and no other code holds a reference to them.
-    let [uo, vo, ao, ko] = unsafe { arrays.each_ref().map(|a| a.as_slice_mut().expect("new arrays are contiguous")) };
+    let [uo, vo, ao, ko] = unsafe {
+        arrays
+            .each_ref()
+            .map(|a| a.as_slice_mut().expect("new arrays are contiguous"))
+    };
     let exact = parse_method(method)?;
     let end = detached(py, move || {
         let scheme = Scheme::new(gamma, beta)?;
@@ -177,18 +209,39 @@ pub fn integrate_sdof<'py>(
             damping: Damping::new(damping_constant, damping_proportional)?,
             force: force_from(&force_values, force_interval, force_first, 1)?,
         };
-        let out = SdofOutput { u: uo, v: vo, a: ao, k: ko };
+        let out = SdofOutput {
+            u: uo,
+            v: vo,
+            a: ao,
+            k: ko,
+        };
         let state = match &stiffness {
             StiffnessArg::Rectangular(mesh) => run_sdof(&system, method, mesh, &grid, step, u, v, n_out, out, threads)?,
-            StiffnessArg::Constant(k) => {
-                run_sdof(&system, method, &ms::ConstantStiffness(*k), &grid, step, u, v, n_out, out, threads)?
-            }
+            StiffnessArg::Constant(k) => run_sdof(
+                &system,
+                method,
+                &ms::ConstantStiffness(*k),
+                &grid,
+                step,
+                u,
+                v,
+                n_out,
+                out,
+                threads,
+            )?,
             StiffnessArg::Fourier(_) if exact => {
-                return Err(GearError::invalid("method", "'newmark' for a smooth (Fourier) stiffness"))
+                return Err(GearError::invalid(
+                    "method",
+                    "'newmark' for a smooth (Fourier) stiffness",
+                ))
             }
             StiffnessArg::Fourier(mesh) => {
                 // A smooth stiffness has no segments; the position only carries the step.
-                let mut state = SdofState { position: Position { step, segment: 0 }, u, v };
+                let mut state = SdofState {
+                    position: Position { step, segment: 0 },
+                    u,
+                    v,
+                };
                 sdof::integrate_smooth(&system, scheme, &|t| mesh.at(t), &grid, &mut state, n_out, out)?;
                 state
             }
@@ -267,11 +320,17 @@ pub fn integrate_ndof<'py>(
     let n = m.shape()[0];
     for (name, shape) in [("m", m.shape()), ("c", c.shape()), ("k", k.shape())] {
         if shape != [n, n] {
-            return Err(to_py_err(GearError::invalid(name, format!("a square {n} x {n} matrix, got {shape:?}"))));
+            return Err(to_py_err(GearError::invalid(
+                name,
+                format!("a square {n} x {n} matrix, got {shape:?}"),
+            )));
         }
     }
     if force.shape()[1] != n {
-        return Err(to_py_err(GearError::invalid("force", format!("rows of {n} values, got {:?}", force.shape()))));
+        return Err(to_py_err(GearError::invalid(
+            "force",
+            format!("rows of {n} values, got {:?}", force.shape()),
+        )));
     }
     let (m, c, k) = (m.as_slice()?.to_vec(), c.as_slice()?.to_vec(), k.as_slice()?.to_vec());
     let direction = match &mesh_direction {
@@ -284,11 +343,20 @@ pub fn integrate_ndof<'py>(
     let stiffness_out = zeros(py, if record_stiffness { rows } else { 0 })?;
     // SAFETY: the arrays were just created here and no other code holds a reference to them.
     let ([uo, vo, ao], ko) = unsafe {
-        (states.each_ref().map(|a| a.as_slice_mut().expect("new arrays are contiguous")), stiffness_out.as_slice_mut()?)
+        (
+            states
+                .each_ref()
+                .map(|a| a.as_slice_mut().expect("new arrays are contiguous")),
+            stiffness_out.as_slice_mut()?,
+        )
     };
     let exact = parse_method(method)?;
     let end = detached(py, move || {
-        let method = if exact { Method::Exact } else { Method::Newmark(Scheme::new(gamma, beta)?) };
+        let method = if exact {
+            Method::Exact
+        } else {
+            Method::Newmark(Scheme::new(gamma, beta)?)
+        };
         let grid = Grid::new(fs, substeps)?;
         let mesh = match &direction {
             Some(direction) => Some(MeshCoupling {
@@ -305,16 +373,32 @@ pub fn integrate_ndof<'py>(
             mesh,
             force: force_from(&force_values, force_interval, force_first, n)?,
         };
-        let out = NdofOutput { u: uo, v: vo, a: ao, k: ko };
+        let out = NdofOutput {
+            u: uo,
+            v: vo,
+            a: ao,
+            k: ko,
+        };
         let u0 = u.unwrap_or_else(|| vec![0.0; n]);
         let v0 = v.unwrap_or_else(|| vec![0.0; n]);
         let state = match &stiffness {
             StiffnessArg::Rectangular(mesh) => run_ndof(&system, method, mesh, &grid, step, u0, v0, n_out, out)?,
-            StiffnessArg::Constant(k) => {
-                run_ndof(&system, method, &ms::ConstantStiffness(*k), &grid, step, u0, v0, n_out, out)?
-            }
+            StiffnessArg::Constant(k) => run_ndof(
+                &system,
+                method,
+                &ms::ConstantStiffness(*k),
+                &grid,
+                step,
+                u0,
+                v0,
+                n_out,
+                out,
+            )?,
             StiffnessArg::Fourier(_) => {
-                return Err(GearError::invalid("stiffness", "a RectangularMesh or a constant for N-DOF models"))
+                return Err(GearError::invalid(
+                    "stiffness",
+                    "a RectangularMesh or a constant for N-DOF models",
+                ))
             }
         };
         Ok((state.position.step, state.u, state.v, state.a))
@@ -359,13 +443,21 @@ pub fn periodic_state<'py>(
     let state = detached(py, move || {
         let load = [force];
         crate::error::check_finite("force", &load)?;
-        let system = Sdof { mass, damping: Damping::new(damping_constant, damping_proportional)?, force: Force::Constant(&load) };
+        let system = Sdof {
+            mass,
+            damping: Damping::new(damping_constant, damping_proportional)?,
+            force: Force::Constant(&load),
+        };
         match &stiffness {
             StiffnessArg::Rectangular(mesh) => periodic::periodic_state(&system, mesh),
             StiffnessArg::Constant(k) => periodic::periodic_state(&system, &ms::ConstantStiffness(*k)),
             StiffnessArg::Fourier(_) => Err(GearError::invalid("stiffness", "a RectangularMesh or a constant")),
         }
     })?;
-    let multipliers: Vec<Complex64> = state.multipliers.iter().map(|&(re, im)| Complex64::new(re, im)).collect();
+    let multipliers: Vec<Complex64> = state
+        .multipliers
+        .iter()
+        .map(|&(re, im)| Complex64::new(re, im))
+        .collect();
     Ok((state.u, state.v, multipliers.into_pyarray(py), state.spectral_radius))
 }

@@ -36,7 +36,11 @@ pub(crate) fn to_py_err(err: GearError) -> PyErr {
 /// `SolverError` instead of a `PanicException`, which `except Exception` does not catch.
 pub(crate) fn detached<T: Send>(py: Python<'_>, work: impl FnOnce() -> Result<T, GearError> + Send) -> PyResult<T> {
     py.detach(|| catch_unwind(AssertUnwindSafe(work)))
-        .unwrap_or_else(|_| Err(GearError::Solver("internal error in a gearcore kernel (please report it)".into())))
+        .unwrap_or_else(|_| {
+            Err(GearError::Solver(
+                "internal error in a gearcore kernel (please report it)".into(),
+            ))
+        })
         .map_err(to_py_err)
 }
 
@@ -51,7 +55,13 @@ where
     // SAFETY: the arguments are those of `PyArray::zeros`, whose only failure, a null
     // pointer, becomes the Python error that numpy set.
     unsafe {
-        let ptr = PY_ARRAY_API.PyArray_Zeros(py, dims.ndim_cint(), dims.as_dims_ptr(), f64::get_dtype(py).into_dtype_ptr(), 0);
+        let ptr = PY_ARRAY_API.PyArray_Zeros(
+            py,
+            dims.ndim_cint(),
+            dims.as_dims_ptr(),
+            f64::get_dtype(py).into_dtype_ptr(),
+            0,
+        );
         Ok(Bound::from_owned_ptr_or_err(py, ptr)?.cast_into_unchecked())
     }
 }
@@ -61,9 +71,12 @@ mod _gearcore {
     #[pymodule_export]
     use super::dynamics::{integrate_ndof, integrate_sdof, periodic_state, FourierMesh, RectangularMesh};
     #[pymodule_export]
-    use super::spectral::{cepstral_edit, complex_cepstrum, inverse_complex_cepstrum, lifter, periodogram, power_cepstrum, real_cepstrum, zoom_fft};
-    #[pymodule_export]
     use super::smooth::{integrate_sdof_smooth, TabulatedMesh};
+    #[pymodule_export]
+    use super::spectral::{
+        cepstral_edit, complex_cepstrum, inverse_complex_cepstrum, lifter, periodogram, power_cepstrum, real_cepstrum,
+        zoom_fft,
+    };
     #[pymodule_export]
     use super::SolverError;
 }

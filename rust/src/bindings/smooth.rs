@@ -35,7 +35,9 @@ impl TabulatedMesh {
         wheel_class: Vec<usize>,
     ) -> PyResult<Self> {
         let samples = curves.shape()[1];
-        let values = curves.to_vec().map_err(|_| to_py_err(GearError::invalid("curves", "a C-contiguous array")))?;
+        let values = curves
+            .to_vec()
+            .map_err(|_| to_py_err(GearError::invalid("curves", "a C-contiguous array")))?;
         tm::TabulatedMesh::new(contact_ratio, mesh_period, samples, values, pinion_class, wheel_class)
             .map(Self)
             .map_err(to_py_err)
@@ -64,8 +66,13 @@ impl TabulatedMesh {
     }
 }
 
-type SdofResult<'py> =
-    (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, (u64, f64, f64));
+type SdofResult<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    (u64, f64, f64),
+);
 
 /// integrate_sdof_smooth(mesh, mass, damping_constant, damping_proportional, force,
 ///                       force_interval, fs, substeps, n_out, step=0, u=0.0, v=0.0,
@@ -105,18 +112,40 @@ pub fn integrate_sdof_smooth<'py>(
     let k_len = if record_stiffness { len } else { 0 };
     let arrays = [zeros(py, len)?, zeros(py, len)?, zeros(py, len)?, zeros(py, k_len)?];
     // SAFETY: the arrays were just created here and no other code holds a reference to them.
-    let [uo, vo, ao, ko] = unsafe { arrays.each_ref().map(|a| a.as_slice_mut().expect("new arrays are contiguous")) };
+    let [uo, vo, ao, ko] = unsafe {
+        arrays
+            .each_ref()
+            .map(|a| a.as_slice_mut().expect("new arrays are contiguous"))
+    };
     let end = detached(py, move || {
         let scheme = Scheme::new(gamma, beta)?;
         let grid = Grid::new(fs, substeps)?;
         let force = match force_interval {
-            Some(interval) => Force::Sampled { interval, first: force_first, values: &force_values },
+            Some(interval) => Force::Sampled {
+                interval,
+                first: force_first,
+                values: &force_values,
+            },
             None if force_values.len() == 1 => Force::Constant(&force_values),
-            None => return Err(GearError::invalid("force", "1 value for a constant load, or a force_interval")),
+            None => {
+                return Err(GearError::invalid(
+                    "force",
+                    "1 value for a constant load, or a force_interval",
+                ))
+            }
         };
-        let system = Sdof { mass, damping: Damping::new(damping_constant, damping_proportional)?, force };
+        let system = Sdof {
+            mass,
+            damping: Damping::new(damping_constant, damping_proportional)?,
+            force,
+        };
         let mut state = SdofState::new(&mesh, &grid, step, u, v)?;
-        let out = SdofOutput { u: uo, v: vo, a: ao, k: ko };
+        let out = SdofOutput {
+            u: uo,
+            v: vo,
+            a: ao,
+            k: ko,
+        };
         smooth::integrate(&system, scheme, &mesh, &grid, &mut state, n_out, out)?;
         Ok((state.position.step, state.u, state.v))
     })?;

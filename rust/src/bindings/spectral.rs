@@ -6,8 +6,8 @@
 
 use numpy::ndarray::Array2;
 use numpy::{
-    Complex64, IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1, PyReadwriteArray2,
-    PyUntypedArrayMethods,
+    Complex64, IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyReadwriteArray1,
+    PyReadwriteArray2, PyUntypedArrayMethods,
 };
 use pyo3::prelude::*;
 
@@ -23,7 +23,10 @@ fn detrend_from(name: &str) -> Result<Detrend, GearError> {
         "constant" => Ok(Detrend::Constant),
         "linear" => Ok(Detrend::Linear),
         "none" => Ok(Detrend::None),
-        other => Err(GearError::invalid("detrend", format!("'constant', 'linear' or 'none', got {other:?}"))),
+        other => Err(GearError::invalid(
+            "detrend",
+            format!("'constant', 'linear' or 'none', got {other:?}"),
+        )),
     }
 }
 
@@ -31,7 +34,10 @@ fn scaling_from(name: &str) -> Result<Scaling, GearError> {
     match name {
         "density" => Ok(Scaling::Density),
         "spectrum" => Ok(Scaling::Spectrum),
-        other => Err(GearError::invalid("scaling", format!("'density' or 'spectrum', got {other:?}"))),
+        other => Err(GearError::invalid(
+            "scaling",
+            format!("'density' or 'spectrum', got {other:?}"),
+        )),
     }
 }
 
@@ -40,9 +46,11 @@ fn signals(x: &PyReadonlyArray2<'_, f64>) -> PyResult<(Vec<f64>, usize, usize)> 
     let (rows, n) = (x.shape()[0], x.shape()[1]);
     let slice = x.as_slice()?;
     let mut owned = Vec::new();
-    owned
-        .try_reserve_exact(slice.len())
-        .map_err(|_| to_py_err(GearError::OutOfMemory { bytes: slice.len() as u128 * 8 }))?;
+    owned.try_reserve_exact(slice.len()).map_err(|_| {
+        to_py_err(GearError::OutOfMemory {
+            bytes: slice.len() as u128 * 8,
+        })
+    })?;
     owned.extend_from_slice(slice); // one pass: no zero fill before the copy
     Ok((owned, rows, n))
 }
@@ -114,7 +122,10 @@ pub fn power_cepstrum<'py>(
 ) -> PyResult<()> {
     let n = x.shape()[1];
     if out.shape() != x.shape() {
-        return Err(to_py_err(GearError::invalid("out", format!("the shape of x, {:?}, got {:?}", x.shape(), out.shape()))));
+        return Err(to_py_err(GearError::invalid(
+            "out",
+            format!("the shape of x, {:?}, got {:?}", x.shape(), out.shape()),
+        )));
     }
     let window = window_values(&window)?;
     let detrend = detrend_from(detrend).map_err(to_py_err)?;
@@ -125,7 +136,13 @@ pub fn power_cepstrum<'py>(
     signals.copy_from_slice(x.as_slice()?);
     let spectrum = work.as_slice_mut()?;
     detached(py, move || {
-        let options = PowerCepstrumOptions { fs, window: window.as_deref(), detrend, scaling, floor };
+        let options = PowerCepstrumOptions {
+            fs,
+            window: window.as_deref(),
+            detrend,
+            scaling,
+            floor,
+        };
         cepstrum::power_cepstrum_in_place(signals, n, &options, spectrum)
     })
 }
@@ -137,9 +154,16 @@ pub fn power_cepstrum<'py>(
 /// >>> real_cepstrum(np.array([[1.0, 0.5]]), 2, 1e-12)
 #[pyfunction]
 #[pyo3(signature = (x, nfft, floor))]
-pub fn real_cepstrum<'py>(py: Python<'py>, x: PyReadonlyArray2<'py, f64>, nfft: usize, floor: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+pub fn real_cepstrum<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArray2<'py, f64>,
+    nfft: usize,
+    floor: f64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let (x, rows, n) = signals(&x)?;
-    let out = detached(py, move || shaped(rows, nfft, cepstrum::real_cepstrum(&x, n, nfft, floor)?))?;
+    let out = detached(py, move || {
+        shaped(rows, nfft, cepstrum::real_cepstrum(&x, n, nfft, floor)?)
+    })?;
     Ok(out.into_pyarray(py))
 }
 
@@ -180,7 +204,9 @@ pub fn inverse_complex_cepstrum<'py>(
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let (c, rows, n) = signals(&c)?;
     let nd = nd.as_slice()?.to_vec();
-    let out = detached(py, move || shaped(rows, n, cepstrum::inverse_complex_cepstrum(&c, n, &nd)?))?;
+    let out = detached(py, move || {
+        shaped(rows, n, cepstrum::inverse_complex_cepstrum(&c, n, &nd)?)
+    })?;
     Ok(out.into_pyarray(py))
 }
 
@@ -202,14 +228,23 @@ pub fn zoom_fft<'py>(
 ) -> PyResult<Bound<'py, PyArray2<Complex64>>> {
     let (x, rows, n) = signals(&x)?;
     let out = detached(py, move || {
-        let options = ZoomOptions { fs, f_lo, f_hi, m, endpoint };
+        let options = ZoomOptions {
+            fs,
+            f_lo,
+            f_hi,
+            m,
+            endpoint,
+        };
         shaped(rows, m, zoom_kernel(&x, n, &options)?)
     })?;
     Ok(out.into_pyarray(py))
 }
 
 fn bands_from(bands: Vec<(f64, usize, f64)>) -> Vec<Band> {
-    bands.into_iter().map(|(period, count, width)| Band { period, count, width }).collect()
+    bands
+        .into_iter()
+        .map(|(period, count, width)| Band { period, count, width })
+        .collect()
 }
 
 /// lifter(c, dt, bands, keep_below) -> (rows, n)
@@ -253,6 +288,8 @@ pub fn cepstral_edit<'py>(
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let (x, rows, n) = signals(&x)?;
     let bands = bands_from(bands);
-    let out = detached(py, move || shaped(rows, n, cepstrum::cepstral_edit(&x, n, dt, &bands, keep_below, floor)?))?;
+    let out = detached(py, move || {
+        shaped(rows, n, cepstrum::cepstral_edit(&x, n, dt, &bands, keep_below, floor)?)
+    })?;
     Ok(out.into_pyarray(py))
 }

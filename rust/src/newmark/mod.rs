@@ -88,7 +88,10 @@ impl Grid {
         if substeps == 0 {
             return Err(GearError::invalid("substeps", "an integer >= 1"));
         }
-        Ok(Grid { rate: fs * substeps as f64, substeps })
+        Ok(Grid {
+            rate: fs * substeps as f64,
+            substeps,
+        })
     }
 
     /// Internal steps per second.
@@ -236,7 +239,12 @@ pub(crate) fn drive<S: Stepper, T: Timeline>(
         .checked_mul(grid.substeps)
         .and_then(|n| n.checked_add(position.step))
         .ok_or_else(|| GearError::invalid("duration", "fewer than 2^64 internal steps"))?;
-    let mut recorder = Recorder { next: position.step, index: 0, n_out, substeps: grid.substeps };
+    let mut recorder = Recorder {
+        next: position.step,
+        index: 0,
+        n_out,
+        substeps: grid.substeps,
+    };
     // The next breakpoint in grid units, recomputed only when the segment changes.
     let mut next_x = timeline.segment_start(position.segment + 1) * grid.rate;
     let enter_next_segment = |position: &mut Position, stepper: &mut S, t: f64| -> Result<f64> {
@@ -257,7 +265,11 @@ pub(crate) fn drive<S: Stepper, T: Timeline>(
             return Ok(());
         }
         // The first grid point not before the breakpoint (next_x > step + MERGE here).
-        let landing = if next_x.is_finite() { (next_x - MERGE).ceil() as u64 } else { u64::MAX };
+        let landing = if next_x.is_finite() {
+            (next_x - MERGE).ceil() as u64
+        } else {
+            u64::MAX
+        };
         let merged = landing as f64 - next_x <= MERGE;
         let free_until = if merged { landing } else { landing - 1 };
         let target = free_until.min(end);

@@ -19,9 +19,9 @@ use faer::{Mat, MatMut, Par, Side};
 
 use super::sdof::Damping;
 use super::{cpu_has_fma, drive, Fused, Grid, Method, MulAdd, Plain, Position, Recorder, Scheme, Stepper};
-use crate::matrix_exponential::expm;
 use crate::error::{check_finite, GearError, Result};
 use crate::force::Force;
+use crate::matrix_exponential::expm;
 use crate::mesh_stiffness::Timeline;
 
 /// The mesh's rank-one coupling: direction `d` (m, per unit of the coordinates) and the damping
@@ -51,14 +51,20 @@ impl Ndof<'_> {
         }
         for (name, matrix) in [("m", self.mass), ("c", self.damping), ("k", self.stiffness)] {
             if matrix.len() != n * n {
-                return Err(GearError::invalid(name, format!("a {n} x {n} matrix, got {} values", matrix.len())));
+                return Err(GearError::invalid(
+                    name,
+                    format!("a {n} x {n} matrix, got {} values", matrix.len()),
+                ));
             }
             check_finite(name, matrix)?;
             let scale = matrix.iter().fold(0.0f64, |s, x| s.max(x.abs()));
             for i in 0..n {
                 for j in 0..i {
                     if (matrix[i * n + j] - matrix[j * n + i]).abs() > 1e-12 * scale {
-                        return Err(GearError::invalid(name, format!("a symmetric matrix, but [{i}, {j}] != [{j}, {i}]")));
+                        return Err(GearError::invalid(
+                            name,
+                            format!("a symmetric matrix, but [{i}, {j}] != [{j}, {i}]"),
+                        ));
                     }
                 }
             }
@@ -85,7 +91,11 @@ impl Ndof<'_> {
         let (n, d) = (self.n, self.mesh_direction());
         let (wc, wk) = (scheme.gamma * h, scheme.beta * h * h);
         let s = Mat::from_fn(n, n, |i, j| {
-            let mesh = if d.is_empty() { 0.0 } else { d[i] * d[j] * (wc * c + wk * k) };
+            let mesh = if d.is_empty() {
+                0.0
+            } else {
+                d[i] * d[j] * (wc * c + wk * k)
+            };
             self.mass[i * n + j] + wc * self.damping[i * n + j] + wk * self.stiffness[i * n + j] + mesh
         });
         cholesky(&s).map_err(|_| {
@@ -142,11 +152,21 @@ pub struct NdofState {
 impl NdofState {
     /// The state at internal step `step` with displacement `u`, velocity `v`, and the
     /// acceleration that the equation of motion gives there.
-    pub fn new<T: Timeline>(system: &Ndof, timeline: &T, grid: &Grid, step: u64, u: Vec<f64>, v: Vec<f64>) -> Result<Self> {
+    pub fn new<T: Timeline>(
+        system: &Ndof,
+        timeline: &T,
+        grid: &Grid,
+        step: u64,
+        u: Vec<f64>,
+        v: Vec<f64>,
+    ) -> Result<Self> {
         system.validate()?;
         for (name, x) in [("u0", &u), ("v0", &v)] {
             if x.len() != system.n {
-                return Err(GearError::invalid(name, format!("{} values, got {}", system.n, x.len())));
+                return Err(GearError::invalid(
+                    name,
+                    format!("{} values, got {}", system.n, x.len()),
+                ));
             }
             check_finite(name, x)?;
         }
@@ -183,7 +203,18 @@ pub struct NdofOutput<'o> {
 /// load `f1`, with the factor of that step's effective matrix; writes the increment x1 - x,
 /// formed from the scheme's terms rather than as a difference, so it keeps its precision.
 #[allow(clippy::too_many_arguments)]
-fn step_increment(system: &Ndof, scheme: Scheme, factor: &Mat<f64>, k: f64, c: f64, h: f64, x: &[f64], a: &[f64], f1: &[f64], dx: &mut [f64]) {
+fn step_increment(
+    system: &Ndof,
+    scheme: Scheme,
+    factor: &Mat<f64>,
+    k: f64,
+    c: f64,
+    h: f64,
+    x: &[f64],
+    a: &[f64],
+    f1: &[f64],
+    dx: &mut [f64],
+) {
     let n = system.n;
     let Scheme { gamma, beta } = scheme;
     let (u, v) = x.split_at(n);
@@ -261,11 +292,19 @@ impl Level {
         let size = 2 * d;
         // Balanced by the similarity D = diag(w, .., w, 1, ..): in rad and rad/s the blocks
         // differ by w^2 ~ k / m ~ 1e9, and the squaring phase would amplify that imbalance.
-        let w = accel[..n * n].iter().fold(0.0f64, |m, x| m.max(x.abs())).sqrt().max(1.0 / h);
+        let w = accel[..n * n]
+            .iter()
+            .fold(0.0f64, |m, x| m.max(x.abs()))
+            .sqrt()
+            .max(1.0 / h);
         let scale = |i: usize| if i < n { w } else { 1.0 };
         let z = Mat::from_fn(size, size, |i, j| {
             let value = if i < n {
-                if j >= n && j < d && j - n == i { 1.0 } else { 0.0 }
+                if j >= n && j < d && j - n == i {
+                    1.0
+                } else {
+                    0.0
+                }
             } else if i < d {
                 if j < d {
                     accel[j * n + (i - n)]
@@ -303,10 +342,25 @@ impl Level {
                 }
             }
         }
-        Level { k, c, map, load0, load1, accel, constant_load }
+        Level {
+            k,
+            c,
+            map,
+            load0,
+            load1,
+            accel,
+            constant_load,
+        }
     }
 
-    fn newmark(system: &Ndof, scheme: Scheme, mass: &Mat<f64>, k: f64, h: f64, constant: Option<&[f64]>) -> Result<Self> {
+    fn newmark(
+        system: &Ndof,
+        scheme: Scheme,
+        mass: &Mat<f64>,
+        k: f64,
+        h: f64,
+        constant: Option<&[f64]>,
+    ) -> Result<Self> {
         let (n, d) = (system.n, 2 * system.n);
         let c = system.mesh_damping(k);
         let factor = system.factor_effective(scheme, k, c, h)?;
@@ -341,7 +395,15 @@ impl Level {
             let a = equilibrium_acceleration(system, mass, k, c, &origin, f);
             step_increment(system, scheme, &factor, k, c, h, &origin, &a, f, &mut constant_load);
         }
-        Ok(Level { k, c, map, load0, load1, accel, constant_load })
+        Ok(Level {
+            k,
+            c,
+            map,
+            load0,
+            load1,
+            accel,
+            constant_load,
+        })
     }
 }
 
@@ -360,7 +422,13 @@ fn affine<A: MulAdd, const R: usize, const C: usize>(
 ) {
     let rows = if R == 0 { rows } else { R };
     let cols = if C == 0 { cols } else { C };
-    let (m, x, b, y, odd) = (&m[..rows * cols], &x[..cols], &b[..rows], &mut y[..rows], &mut odd[..rows]);
+    let (m, x, b, y, odd) = (
+        &m[..rows * cols],
+        &x[..cols],
+        &b[..rows],
+        &mut y[..rows],
+        &mut odd[..rows],
+    );
     y.copy_from_slice(b);
     odd.fill(0.0);
     let mut j = 0;
@@ -481,7 +549,15 @@ fn constant_load_steps<A: MulAdd, const N: usize, const D: usize>(
     while s < to {
         let stop = recorder.next_before(to).unwrap_or(to);
         for _ in s..stop {
-            affine::<A, 0, 0>(d, d, &level.map, x, &level.constant_load, &mut scratch.next, &mut scratch.odd);
+            affine::<A, 0, 0>(
+                d,
+                d,
+                &level.map,
+                x,
+                &level.constant_load,
+                &mut scratch.next,
+                &mut scratch.odd,
+            );
             for (xi, dxi) in x.iter_mut().zip(&scratch.next) {
                 *xi += dxi;
             }
@@ -579,7 +655,12 @@ impl NdofStepper<'_, '_> {
         } else {
             affine::<Plain, 0, 0>(n, 2 * n, &level.accel, &self.x, &minv_f, &mut s.a, &mut s.odd);
         }
-        NdofState { position, u: self.x[..n].to_vec(), v: self.x[n..].to_vec(), a: s.a[..n].to_vec() }
+        NdofState {
+            position,
+            u: self.x[..n].to_vec(),
+            v: self.x[n..].to_vec(),
+            a: s.a[..n].to_vec(),
+        }
     }
 }
 
@@ -595,7 +676,8 @@ impl Stepper for NdofStepper<'_, '_> {
                     Force::Constant(f) => Some(f),
                     Force::Sampled { .. } => None,
                 };
-                self.levels.push(Level::new(self.system, self.method, &self.mass, k, self.h, constant)?);
+                self.levels
+                    .push(Level::new(self.system, self.method, &self.mass, k, self.h, constant)?);
                 self.level_of.insert(k.to_bits(), self.levels.len() - 1);
                 self.levels.len() - 1
             }
@@ -631,7 +713,15 @@ impl Stepper for NdofStepper<'_, '_> {
                     scratch.load[r] += level.load0[i * d + r] * f0[i] + level.load1[i * d + r] * f1[i];
                 }
             }
-            affine::<Plain, 0, 0>(d, d, &level.map, &self.x, &scratch.load, &mut scratch.next, &mut scratch.odd);
+            affine::<Plain, 0, 0>(
+                d,
+                d,
+                &level.map,
+                &self.x,
+                &scratch.load,
+                &mut scratch.next,
+                &mut scratch.odd,
+            );
             for (xi, dxi) in self.x.iter_mut().zip(&scratch.next) {
                 *xi += dxi;
             }
@@ -702,7 +792,10 @@ pub fn integrate<T: Timeline>(
     let n = system.n;
     for (name, slice, width) in [("u", &out.u, n), ("v", &out.v, n), ("a", &out.a, n), ("k", &out.k, 1)] {
         if !slice.is_empty() && slice.len() != n_out * width {
-            return Err(GearError::invalid(format!("output {name}"), format!("{n_out} x {width} values or none")));
+            return Err(GearError::invalid(
+                format!("output {name}"),
+                format!("{n_out} x {width} values or none"),
+            ));
         }
     }
     if state.u.len() != n || state.v.len() != n || state.a.len() != n {
@@ -716,7 +809,12 @@ pub fn integrate<T: Timeline>(
         constant_accel.copy_from_slice(f);
         solve(&mass, &mut constant_accel);
     }
-    let scratch = Scratch { next: vec![0.0; 2 * n], odd: vec![0.0; 2 * n], load: vec![0.0; 2 * n], a: vec![0.0; n] };
+    let scratch = Scratch {
+        next: vec![0.0; 2 * n],
+        odd: vec![0.0; 2 * n],
+        load: vec![0.0; 2 * n],
+        a: vec![0.0; n],
+    };
     let mut stepper = NdofStepper {
         system,
         method: method.into(),
@@ -764,7 +862,10 @@ mod tests {
             mass: &mass,
             damping: &zeros,
             stiffness: &zeros,
-            mesh: Some(MeshCoupling { direction: &direction, damping: Damping::new(0.0, mu).unwrap() }),
+            mesh: Some(MeshCoupling {
+                direction: &direction,
+                damping: Damping::new(0.0, mu).unwrap(),
+            }),
             force: Force::Constant(&load),
         };
         let f = 20.0 / r1;
@@ -772,13 +873,41 @@ mod tests {
         let theta0 = vec![q0 * m_e * r1 / j1, q0 * m_e * r2 / j2];
         let mut state = NdofState::new(&system, &mesh, &grid, 0, theta0, vec![0.0; 2]).unwrap();
         let mut angles = vec![0.0; 2 * n_out];
-        integrate(&system, Method::Exact, &mesh, &grid, &mut state, n_out, NdofOutput { u: &mut angles, ..Default::default() }).unwrap();
+        integrate(
+            &system,
+            Method::Exact,
+            &mesh,
+            &grid,
+            &mut state,
+            n_out,
+            NdofOutput {
+                u: &mut angles,
+                ..Default::default()
+            },
+        )
+        .unwrap();
 
         let force = [f];
-        let elastic = Sdof { mass: m_e, damping: Damping::new(0.0, mu).unwrap(), force: Force::Constant(&force) };
+        let elastic = Sdof {
+            mass: m_e,
+            damping: Damping::new(0.0, mu).unwrap(),
+            force: Force::Constant(&force),
+        };
         let mut one = SdofState::new(&mesh, &grid, 0, q0, 0.0).unwrap();
         let mut q = vec![0.0; n_out];
-        sdof::integrate(&elastic, Method::Exact, &mesh, &grid, &mut one, n_out, SdofOutput { u: &mut q, ..Default::default() }).unwrap();
+        sdof::integrate(
+            &elastic,
+            Method::Exact,
+            &mesh,
+            &grid,
+            &mut one,
+            n_out,
+            SdofOutput {
+                u: &mut q,
+                ..Default::default()
+            },
+        )
+        .unwrap();
         let scale = f / 4.98e7;
         for i in 0..n_out {
             let q2 = r1 * angles[2 * i] + r2 * angles[2 * i + 1];

@@ -80,7 +80,15 @@ pub fn integrate_overlapped<T: Timeline + Sync>(
                         let u = system.force.scalar(grid.time(step)) / k;
                         let mut warm = SdofState::new(timeline, grid, step, u, 0.0)?;
                         let warm_up = (first_sample + start as u64 - sample) as usize;
-                        integrate(system, method, timeline, grid, &mut warm, warm_up, SdofOutput::default())?;
+                        integrate(
+                            system,
+                            method,
+                            timeline,
+                            grid,
+                            &mut warm,
+                            warm_up,
+                            SdofOutput::default(),
+                        )?;
                         warm
                     };
                     integrate(system, method, timeline, grid, &mut block_state, len, out)?;
@@ -90,7 +98,10 @@ pub fn integrate_overlapped<T: Timeline + Sync>(
             .collect();
         handles
             .into_iter()
-            .map(|h| h.join().unwrap_or_else(|_| Err(GearError::Solver("a block's thread panicked".into()))))
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(GearError::Solver("a block's thread panicked".into())))
+            })
             .collect()
     });
     let mut last = None;
@@ -107,7 +118,15 @@ fn split(out: SdofOutput<'_>, len: usize) -> (SdofOutput<'_>, SdofOutput<'_>) {
     let (v, v_rest) = cut(out.v, len);
     let (a, a_rest) = cut(out.a, len);
     let (k, k_rest) = cut(out.k, len);
-    (SdofOutput { u, v, a, k }, SdofOutput { u: u_rest, v: v_rest, a: a_rest, k: k_rest })
+    (
+        SdofOutput { u, v, a, k },
+        SdofOutput {
+            u: u_rest,
+            v: v_rest,
+            a: a_rest,
+            k: k_rest,
+        },
+    )
 }
 
 /// An output not wanted (empty) stays empty on both sides.
@@ -135,14 +154,32 @@ mod tests {
         let mesh = RectangularMesh::new(6e7, 3e7, 1.66, te, pinion, vec![1.0; 44]).unwrap();
         let force = [967.0];
         let m = 0.10745;
-        let system = Sdof { mass: m, damping: Damping::new(0.0, 0.1 * (m / 4.98e7f64).sqrt()).unwrap(), force: Force::Constant(&force) };
+        let system = Sdof {
+            mass: m,
+            damping: Damping::new(0.0, 0.1 * (m / 4.98e7f64).sqrt()).unwrap(),
+            force: Force::Constant(&force),
+        };
         let grid = Grid::new(20_000.0, 20).unwrap();
         let n = 40_000;
         let start = SdofState::new(&mesh, &grid, 0, 967.0 / 6e7, 0.0).unwrap();
         let run = |threads| {
             let (mut u, mut a) = (vec![0.0; n], vec![0.0; n]);
             let mut state = start;
-            let used = integrate_overlapped(&system, Scheme::default(), &mesh, &grid, &mut state, n, SdofOutput { u: &mut u, a: &mut a, ..Default::default() }, threads).unwrap();
+            let used = integrate_overlapped(
+                &system,
+                Scheme::default(),
+                &mesh,
+                &grid,
+                &mut state,
+                n,
+                SdofOutput {
+                    u: &mut u,
+                    a: &mut a,
+                    ..Default::default()
+                },
+                threads,
+            )
+            .unwrap();
             (u, a, state, used)
         };
         let (u1, a1, s1, used1) = run(1);
@@ -162,11 +199,25 @@ mod tests {
     fn without_damping_the_run_stays_serial() {
         let mesh = RectangularMesh::healthy(6e7, 3e7, 1.66, 5e-3).unwrap();
         let force = [967.0];
-        let system = Sdof { mass: 0.1, damping: Damping::new(0.0, 0.0).unwrap(), force: Force::Constant(&force) };
+        let system = Sdof {
+            mass: 0.1,
+            damping: Damping::new(0.0, 0.0).unwrap(),
+            force: Force::Constant(&force),
+        };
         let grid = Grid::new(20_000.0, 4).unwrap();
         let mut state = SdofState::new(&mesh, &grid, 0, 967.0 / 6e7, 0.0).unwrap();
         assert_eq!(overlap_samples(&system, &mesh, &grid), None);
-        let used = integrate_overlapped(&system, Scheme::default(), &mesh, &grid, &mut state, 1000, SdofOutput::default(), 2).unwrap();
+        let used = integrate_overlapped(
+            &system,
+            Scheme::default(),
+            &mesh,
+            &grid,
+            &mut state,
+            1000,
+            SdofOutput::default(),
+            2,
+        )
+        .unwrap();
         assert_eq!(used, 1);
     }
 }

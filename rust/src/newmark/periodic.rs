@@ -28,10 +28,18 @@ pub fn periodic_state<T: Timeline>(system: &Sdof, timeline: &T) -> Result<Period
     check_positive("m", system.mass)?;
     let force = match system.force {
         Force::Constant(f) if f.len() == 1 => f[0],
-        _ => return Err(GearError::invalid("force", "a constant load for the periodic steady state")),
+        _ => {
+            return Err(GearError::invalid(
+                "force",
+                "a constant load for the periodic steady state",
+            ))
+        }
     };
     if segments > 1 << 32 {
-        return Err(GearError::invalid("defects", format!("a stiffness pattern of at most 2^32 segments, got {segments}")));
+        return Err(GearError::invalid(
+            "defects",
+            format!("a stiffness pattern of at most 2^32 segments, got {segments}"),
+        ));
     }
     // Phi (row-major 2 x 2) and b of the map from t = 0 to the end of segment j.
     let (mut phi, mut b) = ([1.0, 0.0, 0.0, 1.0], [0.0, 0.0]);
@@ -39,7 +47,10 @@ pub fn periodic_state<T: Timeline>(system: &Sdof, timeline: &T) -> Result<Period
         let h = timeline.segment_start(j + 1) - timeline.segment_start(j);
         let k = timeline.segment_stiffness(j);
         if !(k > 0.0 && h > 0.0) {
-            return Err(GearError::invalid("stiffness", format!("segments of positive stiffness and length, got k = {k}, length {h}")));
+            return Err(GearError::invalid(
+                "stiffness",
+                format!("segments of positive stiffness and length, got k = {k}, length {h}"),
+            ));
         }
         let map = StepMap::exact(system.mass, system.damping.at(k), k, h);
         let m = [map.uu, map.uv, map.vu, map.vv];
@@ -49,7 +60,10 @@ pub fn periodic_state<T: Timeline>(system: &Sdof, timeline: &T) -> Result<Period
             m[2] * phi[0] + m[3] * phi[2],
             m[2] * phi[1] + m[3] * phi[3],
         ];
-        b = [m[0] * b[0] + m[1] * b[1] + map.u_load * force, m[2] * b[0] + m[3] * b[1] + map.v_load * force];
+        b = [
+            m[0] * b[0] + m[1] * b[1] + map.u_load * force,
+            m[2] * b[0] + m[3] * b[1] + map.v_load * force,
+        ];
     }
     // (I - Phi) x = b by Cramer's rule: 2 x 2 and well conditioned when damped (|lambda| < 1).
     let (a11, a12, a21, a22) = (1.0 - phi[0], -phi[1], -phi[2], 1.0 - phi[3]);
@@ -93,13 +107,22 @@ mod tests {
         pinion[5] = 0.7;
         let mesh = RectangularMesh::new(6e7, 3e7, 1.66, te, pinion, vec![1.0; 44]).unwrap();
         let (m, force) = (0.10745, [967.0]);
-        let system = Sdof { mass: m, damping: Damping::new(0.0, 0.1 * (m / 4.98e7f64).sqrt()).unwrap(), force: Force::Constant(&force) };
+        let system = Sdof {
+            mass: m,
+            damping: Damping::new(0.0, 0.1 * (m / 4.98e7f64).sqrt()).unwrap(),
+            force: Force::Constant(&force),
+        };
         let state = periodic_state(&system, &mesh).unwrap();
         // Step the exact maps segment by segment over one period from the fixed point.
         let (mut u, mut v) = (state.u, state.v);
         for j in 0..44 {
             let k = mesh.segment_stiffness(j);
-            let map = StepMap::exact(m, system.damping.at(k), k, mesh.segment_start(j + 1) - mesh.segment_start(j));
+            let map = StepMap::exact(
+                m,
+                system.damping.at(k),
+                k,
+                mesh.segment_start(j + 1) - mesh.segment_start(j),
+            );
             (u, v) = map.apply(u, v, 967.0, 967.0);
         }
         let scale = 967.0 / 4.98e7;
@@ -111,7 +134,11 @@ mod tests {
     #[test]
     fn an_undamped_system_has_no_periodic_state() {
         let mesh = RectangularMesh::healthy(6e7, 3e7, 1.66, 5e-3).unwrap();
-        let system = Sdof { mass: 0.1, damping: Damping::new(0.0, 0.0).unwrap(), force: Force::Constant(&[967.0]) };
+        let system = Sdof {
+            mass: 0.1,
+            damping: Damping::new(0.0, 0.0).unwrap(),
+            force: Force::Constant(&[967.0]),
+        };
         assert!(matches!(periodic_state(&system, &mesh), Err(GearError::Solver(_))));
     }
 }

@@ -55,7 +55,11 @@ impl SdofState {
     pub fn new<T: Timeline>(timeline: &T, grid: &Grid, step: u64, u: f64, v: f64) -> Result<Self> {
         crate::error::check_finite("u0", &[u])?;
         crate::error::check_finite("v0", &[v])?;
-        Ok(SdofState { position: Position::at_step(timeline, grid, step), u, v })
+        Ok(SdofState {
+            position: Position::at_step(timeline, grid, step),
+            u,
+            v,
+        })
     }
 
     /// The acceleration that the equation of motion gives in this state, m/s^2.
@@ -79,7 +83,10 @@ impl SdofOutput<'_> {
     fn check(&self, n_out: usize) -> Result<()> {
         for (name, slice) in [("u", &self.u), ("v", &self.v), ("a", &self.a), ("k", &self.k)] {
             if !slice.is_empty() && slice.len() != n_out {
-                return Err(GearError::invalid(format!("output {name}"), format!("{n_out} samples or none")));
+                return Err(GearError::invalid(
+                    format!("output {name}"),
+                    format!("{n_out} samples or none"),
+                ));
             }
         }
         Ok(())
@@ -131,7 +138,16 @@ impl StepMap {
                 let (uv, vv) = column(0.0, 1.0, 0.0, 0.0);
                 let (u_load, v_load) = column(0.0, 0.0, 1.0, 1.0);
                 let (u_ramp, v_ramp) = column(0.0, 0.0, 0.0, 1.0);
-                StepMap { uu, uv, u_load, u_ramp, vu, vv, v_load, v_ramp }
+                StepMap {
+                    uu,
+                    uv,
+                    u_load,
+                    u_ramp,
+                    vu,
+                    vv,
+                    v_load,
+                    v_ramp,
+                }
             }
         }
     }
@@ -156,7 +172,10 @@ impl StepMap {
                 let r = z.sqrt();
                 (r.cos(), r.sin() / r)
             } else {
-                (1.0 - z / 2.0 * (1.0 - z / 12.0 * (1.0 - z / 30.0)), 1.0 - z / 6.0 * (1.0 - z / 20.0 * (1.0 - z / 42.0)))
+                (
+                    1.0 - z / 2.0 * (1.0 - z / 12.0 * (1.0 - z / 30.0)),
+                    1.0 - z / 6.0 * (1.0 - z / 20.0 * (1.0 - z / 42.0)),
+                )
             };
             let e = (-sigma * h).exp();
             (e * cosine, e * h * sine_over)
@@ -204,13 +223,24 @@ impl Level {
         let c = system.damping.at(k);
         let map = StepMap::new(method, m, c, k, h);
         let f = constant_force;
-        Level { k, map, bu: map.u_load * f, bv: map.v_load * f, au: -k / m, av: -c / m, af: f / m }
+        Level {
+            k,
+            map,
+            bu: map.u_load * f,
+            bv: map.v_load * f,
+            au: -k / m,
+            av: -c / m,
+            af: f / m,
+        }
     }
 
     #[inline(always)]
     fn step<A: MulAdd>(&self, u: f64, v: f64) -> (f64, f64) {
         let m = &self.map;
-        (A::mul_add(m.uu, u, A::mul_add(m.uv, v, self.bu)), A::mul_add(m.vu, u, A::mul_add(m.vv, v, self.bv)))
+        (
+            A::mul_add(m.uu, u, A::mul_add(m.uv, v, self.bu)),
+            A::mul_add(m.vu, u, A::mul_add(m.vv, v, self.bv)),
+        )
     }
 
     /// Record sample `i`; `af` is F / m at its time (`self.af` under a constant load).
@@ -309,11 +339,17 @@ impl Stepper for SdofStepper<'_, '_> {
     fn set_stiffness(&mut self, k: f64, _t: f64) -> Result<()> {
         check_non_negative("stiffness", k)?;
         if self.method == Method::Exact && !(k > 0.0) {
-            return Err(GearError::invalid("stiffness", format!("values > 0 for the exact method, got {k}")));
+            return Err(GearError::invalid(
+                "stiffness",
+                format!("values > 0 for the exact method, got {k}"),
+            ));
         }
         let (method, h, f) = (self.method, self.h, self.constant_force());
         let system = self.system;
-        self.level = *self.levels.entry(k.to_bits()).or_insert_with(|| Level::new(method, system, k, h, f));
+        self.level = *self
+            .levels
+            .entry(k.to_bits())
+            .or_insert_with(|| Level::new(method, system, k, h, f));
         Ok(())
     }
 
@@ -360,7 +396,17 @@ impl Stepper for SdofStepper<'_, '_> {
     fn step_between(&mut self, t0: f64, t1: f64) -> Result<()> {
         let force = &self.system.force;
         let (c, k) = (self.c(), self.level.k);
-        (self.u, self.v) = step(self.method, self.system.mass, c, k, t1 - t0, self.u, self.v, force.scalar(t0), force.scalar(t1));
+        (self.u, self.v) = step(
+            self.method,
+            self.system.mass,
+            c,
+            k,
+            t1 - t0,
+            self.u,
+            self.v,
+            force.scalar(t0),
+            force.scalar(t1),
+        );
         Ok(())
     }
 
@@ -418,7 +464,11 @@ pub fn integrate<T: Timeline>(
     stepper.set_stiffness(timeline.segment_stiffness(state.position.segment), t0)?;
     let mut position = state.position;
     drive(&mut stepper, timeline, grid, &mut position, n_out)?;
-    *state = SdofState { position, u: stepper.u, v: stepper.v };
+    *state = SdofState {
+        position,
+        u: stepper.u,
+        v: stepper.v,
+    };
     Ok(())
 }
 
@@ -461,7 +511,10 @@ pub fn integrate_smooth(
         t = grid.time(start + s + 1);
         k = stiffness(t);
         if !(k.is_finite() && k >= 0.0) {
-            return Err(GearError::invalid("stiffness", format!("finite values >= 0, got {k} at t = {t} s")));
+            return Err(GearError::invalid(
+                "stiffness",
+                format!("finite values >= 0, got {k} at t = {t} s"),
+            ));
         }
         c = system.damping.at(k);
         let u_pred = u + h * v + h * h * (0.5 - beta) * a;
@@ -494,7 +547,10 @@ mod tests {
         };
         let mut state = SdofState::new(&mesh, &grid, 0, F / 6e7, 0.0).unwrap();
         let mut q = vec![0.0; n_out];
-        let out = SdofOutput { u: &mut q, ..Default::default() };
+        let out = SdofOutput {
+            u: &mut q,
+            ..Default::default()
+        };
         integrate(&system, Scheme::default(), &mesh, &grid, &mut state, n_out, out).unwrap();
         q
     }
@@ -544,7 +600,10 @@ mod tests {
             let (l1, l2) = (-s + r, -s - r);
             let b = (v0 - l1 * u0) / (l2 - l1);
             let a = u0 - b;
-            (a * (l1 * t).exp() + b * (l2 * t).exp(), a * l1 * (l1 * t).exp() + b * l2 * (l2 * t).exp())
+            (
+                a * (l1 * t).exp() + b * (l2 * t).exp(),
+                a * l1 * (l1 * t).exp() + b * l2 * (l2 * t).exp(),
+            )
         } else {
             let e = (-w * t).exp();
             let b = v0 + w * u0;
@@ -563,7 +622,10 @@ mod tests {
                 let (u0, v0) = (2e-5, -0.03);
                 let (u, v) = map.apply(u0, v0, 0.0, 0.0);
                 let (ue, ve) = free_response(m, c, k, h, u0, v0);
-                let (scale_u, scale_v) = (u0.abs() + v0.abs() / (k / m).sqrt(), v0.abs() + u0.abs() * (k / m).sqrt());
+                let (scale_u, scale_v) = (
+                    u0.abs() + v0.abs() / (k / m).sqrt(),
+                    v0.abs() + u0.abs() * (k / m).sqrt(),
+                );
                 assert!((u - ue).abs() < 1e-9 * scale_u, "zeta {zeta} h {h}: u {u} vs {ue}");
                 assert!((v - ve).abs() < 1e-9 * scale_v, "zeta {zeta} h {h}: v {v} vs {ve}");
             }
@@ -593,11 +655,27 @@ mod tests {
     fn newmark_converges_to_the_exact_method_at_second_order() {
         let exact = {
             let mesh = RectangularMesh::healthy(6e7, 3e7, 1.66, TE).unwrap();
-            let system = Sdof { mass: M, damping: Damping::new(0.0, 2.0 * 0.05 * (M / 4.98e7f64).sqrt()).unwrap(), force: Force::Constant(&[F]) };
+            let system = Sdof {
+                mass: M,
+                damping: Damping::new(0.0, 2.0 * 0.05 * (M / 4.98e7f64).sqrt()).unwrap(),
+                force: Force::Constant(&[F]),
+            };
             let grid = Grid::new(20_000.0, 1).unwrap();
             let mut state = SdofState::new(&mesh, &grid, 0, F / 6e7, 0.0).unwrap();
             let mut q = vec![0.0; 2000];
-            integrate(&system, Method::Exact, &mesh, &grid, &mut state, 2000, SdofOutput { u: &mut q, ..Default::default() }).unwrap();
+            integrate(
+                &system,
+                Method::Exact,
+                &mesh,
+                &grid,
+                &mut state,
+                2000,
+                SdofOutput {
+                    u: &mut q,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
             q
         };
         let static_deflection = F / 4.98e7;

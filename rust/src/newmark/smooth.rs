@@ -60,7 +60,10 @@ impl SmoothStepper<'_, '_> {
     fn restart(&mut self, t: f64) -> Result<()> {
         let k = self.mesh.stiffness_in(self.segment, t);
         if !(k.is_finite() && k >= 0.0) {
-            return Err(GearError::invalid("stiffness", format!("finite values >= 0, got {k} at t = {t} s")));
+            return Err(GearError::invalid(
+                "stiffness",
+                format!("finite values >= 0, got {k} at t = {t} s"),
+            ));
         }
         self.k = k;
         self.a = (self.system.force.scalar(t) - self.system.damping.at(k) * self.v - k * self.u) / self.system.mass;
@@ -92,7 +95,12 @@ impl Stepper for SmoothStepper<'_, '_> {
     }
 
     fn record(&mut self, index: usize, _t: f64) {
-        for (slice, value) in [(&mut *self.out.u, self.u), (&mut *self.out.v, self.v), (&mut *self.out.a, self.a), (&mut *self.out.k, self.k)] {
+        for (slice, value) in [
+            (&mut *self.out.u, self.u),
+            (&mut *self.out.v, self.v),
+            (&mut *self.out.a, self.a),
+            (&mut *self.out.k, self.k),
+        ] {
             if let Some(x) = slice.get_mut(index) {
                 *x = value;
             }
@@ -118,7 +126,10 @@ pub fn integrate(
     check_positive("m", system.mass)?;
     for (name, slice) in [("u", &out.u), ("v", &out.v), ("a", &out.a), ("k", &out.k)] {
         if !slice.is_empty() && slice.len() != n_out {
-            return Err(GearError::invalid(format!("output {name}"), format!("{n_out} samples or none")));
+            return Err(GearError::invalid(
+                format!("output {name}"),
+                format!("{n_out} samples or none"),
+            ));
         }
     }
     let t0 = grid.time(state.position.step);
@@ -138,7 +149,11 @@ pub fn integrate(
     };
     stepper.restart(t0)?;
     drive(&mut stepper, mesh, grid, &mut position, n_out)?;
-    *state = SdofState { position, u: stepper.u, v: stepper.v };
+    *state = SdofState {
+        position,
+        u: stepper.u,
+        v: stepper.v,
+    };
     Ok(())
 }
 
@@ -164,7 +179,11 @@ mod tests {
     }
 
     fn system(force: &[f64]) -> Sdof<'_> {
-        Sdof { mass: M, damping: Damping::new(0.0, 2.0 * 0.05 * (M / 4.98e7f64).sqrt()).unwrap(), force: Force::Constant(force) }
+        Sdof {
+            mass: M,
+            damping: Damping::new(0.0, 2.0 * 0.05 * (M / 4.98e7f64).sqrt()).unwrap(),
+            force: Force::Constant(force),
+        }
     }
 
     fn run(mesh: &TabulatedMesh, grid: Grid, n_out: usize) -> Vec<f64> {
@@ -173,7 +192,19 @@ mod tests {
         let k0 = mesh.stiffness_in(0, 0.0);
         let mut state = SdofState::new(mesh, &grid, 0, F / k0, 0.0).unwrap();
         let mut q = vec![0.0; n_out];
-        integrate(&system, Scheme::default(), mesh, &grid, &mut state, n_out, SdofOutput { u: &mut q, ..Default::default() }).unwrap();
+        integrate(
+            &system,
+            Scheme::default(),
+            mesh,
+            &grid,
+            &mut state,
+            n_out,
+            SdofOutput {
+                u: &mut q,
+                ..Default::default()
+            },
+        )
+        .unwrap();
         q
     }
 
@@ -187,7 +218,19 @@ mod tests {
         let force = [F];
         let mut state = SdofState::new(&rect, &grid, 0, F / 6e7, 0.0).unwrap();
         let mut q = vec![0.0; 2000];
-        sdof::integrate(&system(&force), Scheme::default(), &rect, &grid, &mut state, 2000, SdofOutput { u: &mut q, ..Default::default() }).unwrap();
+        sdof::integrate(
+            &system(&force),
+            Scheme::default(),
+            &rect,
+            &grid,
+            &mut state,
+            2000,
+            SdofOutput {
+                u: &mut q,
+                ..Default::default()
+            },
+        )
+        .unwrap();
         let scale = F / 4.98e7;
         let error = smooth.iter().zip(&q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / scale;
         assert!(error < 1e-9, "error {error} of the static deflection");
@@ -222,7 +265,10 @@ mod tests {
         let mut state = SdofState::new(&mesh, &grid, 0, F / mesh.stiffness_in(0, 0.0), 0.0).unwrap();
         let mut parts = vec![0.0; 300];
         for (a, b) in [(0usize, 113usize), (113, 114), (114, 300)] {
-            let out = SdofOutput { u: &mut parts[a..b], ..Default::default() };
+            let out = SdofOutput {
+                u: &mut parts[a..b],
+                ..Default::default()
+            };
             integrate(&system, Scheme::default(), &mesh, &grid, &mut state, b - a, out).unwrap();
         }
         // Each chunk restarts from the acceleration of the equation of motion, which the
@@ -239,8 +285,19 @@ mod tests {
         let force = [F];
         let mut state = SdofState::new(&mesh, &grid, 0, 0.0, 0.0).unwrap();
         let mut q = vec![0.0; 3];
-        let err = integrate(&system(&force), Scheme::default(), &mesh, &grid, &mut state, 10, SdofOutput { u: &mut q, ..Default::default() })
-            .unwrap_err();
+        let err = integrate(
+            &system(&force),
+            Scheme::default(),
+            &mesh,
+            &grid,
+            &mut state,
+            10,
+            SdofOutput {
+                u: &mut q,
+                ..Default::default()
+            },
+        )
+        .unwrap_err();
         assert!(matches!(err, GearError::InvalidArgument { ref name, .. } if name == "output u"));
     }
 }

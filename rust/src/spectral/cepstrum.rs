@@ -66,7 +66,10 @@ fn check_floor(floor: f64) -> Result<()> {
     if floor.is_finite() && floor > 0.0 && floor < 1.0 {
         Ok(())
     } else {
-        Err(GearError::invalid("floor", format!("a fraction of the peak in (0, 1), got {floor}")))
+        Err(GearError::invalid(
+            "floor",
+            format!("a fraction of the peak in (0, 1), got {floor}"),
+        ))
     }
 }
 
@@ -77,10 +80,16 @@ fn total(rows: usize, len: usize) -> Result<usize> {
 /// The level below which a bin is floored, from the largest value of the bins considered.
 fn floor_level(peak: f64, floor: f64) -> Result<f64> {
     if !peak.is_finite() {
-        return Err(GearError::invalid("x", "values small enough for their spectrum to be finite in float64"));
+        return Err(GearError::invalid(
+            "x",
+            "values small enough for their spectrum to be finite in float64",
+        ));
     }
     if peak <= 0.0 {
-        return Err(GearError::invalid("x", "a signal that is not all zeros (after detrending): its logarithmic spectrum is undefined"));
+        return Err(GearError::invalid(
+            "x",
+            "a signal that is not all zeros (after detrending): its logarithmic spectrum is undefined",
+        ));
     }
     Ok(peak * floor)
 }
@@ -99,7 +108,12 @@ pub fn power_cepstrum(x: &[f64], n: usize, options: &PowerCepstrumOptions) -> Re
 /// caller chooses the memory (the Python binding takes both from numpy, whose allocator asks
 /// for transparent huge pages; at 2^24 points the page faults of fresh 4 KiB pages cost a
 /// quarter of the transforms' time).
-pub fn power_cepstrum_in_place(x: &mut [f64], n: usize, options: &PowerCepstrumOptions, spectrum: &mut [Complex64]) -> Result<()> {
+pub fn power_cepstrum_in_place(
+    x: &mut [f64],
+    n: usize,
+    options: &PowerCepstrumOptions,
+    spectrum: &mut [Complex64],
+) -> Result<()> {
     // With the mean removed the DC bin takes its neighbour's value, so there must be one.
     let min_len = if options.detrend == Detrend::None { 1 } else { 2 };
     check_batch(x, n, min_len)?;
@@ -107,7 +121,10 @@ pub fn power_cepstrum_in_place(x: &mut [f64], n: usize, options: &PowerCepstrumO
     check_window(options.window, n)?;
     check_floor(options.floor)?;
     if spectrum.len() != n / 2 + 1 {
-        return Err(GearError::invalid("spectrum", format!("a work buffer of {} bins, got {}", n / 2 + 1, spectrum.len())));
+        return Err(GearError::invalid(
+            "spectrum",
+            format!("a work buffer of {} bins, got {}", n / 2 + 1, spectrum.len()),
+        ));
     }
     let ln_scale = scale_factor(options.scaling, options.window, n, options.fs)?.ln();
     let forward = plans::real_forward(n)?;
@@ -211,7 +228,11 @@ pub fn complex_cepstrum(x: &[f64], n: usize, nfft: usize, floor: f64) -> Result<
         // Winding of the phase once around the circle: the unwrapped phase at k and n - k sums
         // to it. For odd n the last step crosses from bin (n-1)/2 to its mirror (n+1)/2.
         let last = phase[bins - 1];
-        let winding = if nfft % 2 == 0 { 2.0 * last } else { 2.0 * last + wrap_step(-2.0 * previous) };
+        let winding = if nfft % 2 == 0 {
+            2.0 * last
+        } else {
+            2.0 * last + wrap_step(-2.0 * previous)
+        };
         let nd = (winding / TAU).round();
         for (k, (z, p)) in spectrum.iter_mut().zip(&phase).enumerate() {
             let residual = p - TAU * nd * k as f64 / nfft as f64;
@@ -229,7 +250,10 @@ pub fn complex_cepstrum(x: &[f64], n: usize, nfft: usize, floor: f64) -> Result<
 pub fn inverse_complex_cepstrum(c: &[f64], n: usize, nd: &[i64]) -> Result<Vec<f64>> {
     let rows = check_batch(c, n, 1).map_err(|e| rename(e, "c"))?;
     if nd.len() != rows {
-        return Err(GearError::invalid("nd", format!("one delay per cepstrum ({rows}), got {}", nd.len())));
+        return Err(GearError::invalid(
+            "nd",
+            format!("one delay per cepstrum ({rows}), got {}", nd.len()),
+        ));
     }
     let forward = plans::real_forward(n)?;
     let inverse = plans::real_inverse(n)?;
@@ -249,7 +273,10 @@ pub fn inverse_complex_cepstrum(c: &[f64], n: usize, nd: &[i64]) -> Result<Vec<f
         let norm = 1.0 / n as f64;
         row.iter_mut().for_each(|v| *v *= norm);
         if !row.iter().all(|v| v.is_finite()) {
-            return Err(GearError::invalid("c", "a cepstrum whose spectrum exp(DFT(c)) is finite"));
+            return Err(GearError::invalid(
+                "c",
+                "a cepstrum whose spectrum exp(DFT(c)) is finite",
+            ));
         }
     }
     Ok(out)
@@ -286,10 +313,16 @@ pub fn lifter(c: &mut [f64], n: usize, dt: f64, bands: &[Band], keep_below: Opti
         // period below the step cannot be resolved, and notches wider than the period merge
         // into one band (a short-pass lifter does that).
         if band.period < dt * (1.0 - 1e-12) {
-            return Err(GearError::invalid("period", format!("a period of at least the quefrency step {dt}, got {}", band.period)));
+            return Err(GearError::invalid(
+                "period",
+                format!("a period of at least the quefrency step {dt}, got {}", band.period),
+            ));
         }
         if band.width > band.period {
-            return Err(GearError::invalid("width", format!("a width of at most the period {}, got {}", band.period, band.width)));
+            return Err(GearError::invalid(
+                "width",
+                format!("a width of at most the period {}, got {}", band.period, band.width),
+            ));
         }
     }
     if let Some(cut) = keep_below {
@@ -336,7 +369,14 @@ pub fn lifter(c: &mut [f64], n: usize, dt: f64, bands: &[Band], keep_below: Opti
 /// Cepstral editing: signals whose log amplitude spectrum has the real cepstrum liftered by
 /// `bands` / `keep_below` (see [`lifter`]) and whose phase is that of `x`. Unedited, the
 /// result is `x` to rounding (floored bins included: they keep their own amplitude).
-pub fn cepstral_edit(x: &[f64], n: usize, dt: f64, bands: &[Band], keep_below: Option<f64>, floor: f64) -> Result<Vec<f64>> {
+pub fn cepstral_edit(
+    x: &[f64],
+    n: usize,
+    dt: f64,
+    bands: &[Band],
+    keep_below: Option<f64>,
+    floor: f64,
+) -> Result<Vec<f64>> {
     let rows = check_batch(x, n, 1)?;
     check_floor(floor)?;
     let forward = plans::real_forward(n)?;

@@ -63,17 +63,26 @@ pub(crate) fn scale_factor(scaling: Scaling, window: Option<&[f64]>, n: usize, f
         Ok(factor)
     } else {
         // A window of zeros (or summing to zero for the spectrum scaling) has no normalisation.
-        Err(GearError::invalid("window", "a window with a non-zero sum (and sum of squares)"))
+        Err(GearError::invalid(
+            "window",
+            "a window with a non-zero sum (and sum of squares)",
+        ))
     }
 }
 
 /// Check the common shape of a batch: `x.len() = rows * n`, `n >= min_len`, finite values.
 pub(crate) fn check_batch(x: &[f64], n: usize, min_len: usize) -> Result<usize> {
     if n < min_len.max(1) {
-        return Err(GearError::invalid("x", format!("signals of at least {} samples, got {n}", min_len.max(1))));
+        return Err(GearError::invalid(
+            "x",
+            format!("signals of at least {} samples, got {n}", min_len.max(1)),
+        ));
     }
     if x.len() % n != 0 {
-        return Err(GearError::invalid("x", format!("a whole number of signals of {n} samples, got {} values", x.len())));
+        return Err(GearError::invalid(
+            "x",
+            format!("a whole number of signals of {n} samples, got {} values", x.len()),
+        ));
     }
     check_finite("x", x)?;
     Ok(x.len() / n)
@@ -83,7 +92,10 @@ pub(crate) fn check_batch(x: &[f64], n: usize, min_len: usize) -> Result<usize> 
 pub(crate) fn check_window(window: Option<&[f64]>, n: usize) -> Result<()> {
     if let Some(w) = window {
         if w.len() != n {
-            return Err(GearError::invalid("window", format!("{n} values (one per sample), got {}", w.len())));
+            return Err(GearError::invalid(
+                "window",
+                format!("{n} values (one per sample), got {}", w.len()),
+            ));
         }
         check_finite("window", w)?;
     }

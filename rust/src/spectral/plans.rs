@@ -153,8 +153,9 @@ pub(crate) fn fft(plan: &dyn Fft<f64>, buffer: &mut [Complex64], scratch: &mut V
 /// A zero-filled complex vector, or `OutOfMemory` instead of an abort.
 pub fn try_complex_zeros(len: usize) -> Result<Vec<Complex64>> {
     let mut v = Vec::new();
-    v.try_reserve_exact(len)
-        .map_err(|_| GearError::OutOfMemory { bytes: len as u128 * 16 })?;
+    v.try_reserve_exact(len).map_err(|_| GearError::OutOfMemory {
+        bytes: len as u128 * 16,
+    })?;
     v.resize(len, Complex64::new(0.0, 0.0));
     Ok(v)
 }

@@ -51,7 +51,10 @@ pub fn periodogram(x: &[f64], n: usize, options: &PeriodogramOptions) -> Result<
     let bins = one_sided_bins(nfft);
     // Buffers first: an nfft too large for memory is a MemoryError here, whereas the plan's
     // twiddle tables are allocated infallibly (an abort).
-    let mut out = try_zeros(rows.checked_mul(bins).ok_or(GearError::OutOfMemory { bytes: u128::MAX })?)?;
+    let mut out = try_zeros(
+        rows.checked_mul(bins)
+            .ok_or(GearError::OutOfMemory { bytes: u128::MAX })?,
+    )?;
     let mut buffer = try_zeros(nfft)?;
     let mut spectrum = try_complex_zeros(bins)?;
     let plan = plans::real_forward(nfft)?;

@@ -49,7 +49,10 @@ fn close(got: &[f64], want: &[f64], tol: f64) {
     assert_eq!(got.len(), want.len());
     let scale = max_abs(want).max(1e-300);
     for (i, (g, w)) in got.iter().zip(want).enumerate() {
-        assert!((g - w).abs() <= tol * scale, "index {i}: {g} against {w} (tolerance {tol} of {scale})");
+        assert!(
+            (g - w).abs() <= tol * scale,
+            "index {i}: {g} against {w} (tolerance {tol} of {scale})"
+        );
     }
 }
 
@@ -60,11 +63,26 @@ fn periodogram_matches_a_naive_dft() {
         let x = rng.signal(n);
         for nfft in [n, n + 3, n.div_ceil(2)] {
             let seg = n.min(nfft);
-            let window: Vec<f64> = (0..seg).map(|j| 0.5 - 0.5 * (2.0 * PI * j as f64 / seg as f64).cos() + 0.1).collect();
-            for (detrend, scaling) in [(Detrend::None, Scaling::Density), (Detrend::Constant, Scaling::Spectrum)] {
-                let options = PeriodogramOptions { fs: 3.0, window: Some(&window), detrend, scaling, nfft: Some(nfft) };
+            let window: Vec<f64> = (0..seg)
+                .map(|j| 0.5 - 0.5 * (2.0 * PI * j as f64 / seg as f64).cos() + 0.1)
+                .collect();
+            for (detrend, scaling) in [
+                (Detrend::None, Scaling::Density),
+                (Detrend::Constant, Scaling::Spectrum),
+            ] {
+                let options = PeriodogramOptions {
+                    fs: 3.0,
+                    window: Some(&window),
+                    detrend,
+                    scaling,
+                    nfft: Some(nfft),
+                };
                 let got = periodogram(&x, n, &options).unwrap();
-                let mean = if detrend == Detrend::Constant { x[..seg].iter().sum::<f64>() / seg as f64 } else { 0.0 };
+                let mean = if detrend == Detrend::Constant {
+                    x[..seg].iter().sum::<f64>() / seg as f64
+                } else {
+                    0.0
+                };
                 let mut padded = vec![Complex64::new(0.0, 0.0); nfft];
                 for j in 0..seg {
                     padded[j] = Complex64::new((x[j] - mean) * window[j], 0.0);
@@ -90,7 +108,13 @@ fn periodogram_matches_a_naive_dft() {
 fn linear_detrend_removes_a_line_exactly() {
     let n = 1001;
     let x: Vec<f64> = (0..n).map(|j| 3.0 - 0.25 * j as f64).collect();
-    let options = PeriodogramOptions { fs: 1.0, window: None, detrend: Detrend::Linear, scaling: Scaling::Spectrum, nfft: None };
+    let options = PeriodogramOptions {
+        fs: 1.0,
+        window: None,
+        detrend: Detrend::Linear,
+        scaling: Scaling::Spectrum,
+        nfft: None,
+    };
     let s = periodogram(&x, n, &options).unwrap();
     assert!(max_abs(&s) < 1e-24, "{}", max_abs(&s));
 }
@@ -111,7 +135,10 @@ fn power_cepstrum_matches_a_naive_dft_and_excludes_dc() {
         let mean = x.iter().sum::<f64>() / n as f64;
         let centred: Vec<f64> = x.iter().map(|v| v - mean).collect();
         let spectrum = naive_dft(&real(&centred), -1.0);
-        let mut log: Vec<Complex64> = spectrum.iter().map(|z| Complex64::new((z.norm_sqr() / (2.0 * n as f64)).ln(), 0.0)).collect();
+        let mut log: Vec<Complex64> = spectrum
+            .iter()
+            .map(|z| Complex64::new((z.norm_sqr() / (2.0 * n as f64)).ln(), 0.0))
+            .collect();
         log[0] = log[1];
         let want: Vec<f64> = naive_dft(&log, 1.0).iter().map(|z| z.re / n as f64).collect();
         close(&got, &want, 1e-11);
@@ -134,7 +161,13 @@ fn single_echo_has_the_closed_form_cepstra() {
         let m = (j / lag) as i32;
         -(-a).powi(m) / m as f64
     };
-    let options = PowerCepstrumOptions { fs: 1.0, window: None, detrend: Detrend::None, scaling: Scaling::Spectrum, floor: POWER_FLOOR };
+    let options = PowerCepstrumOptions {
+        fs: 1.0,
+        window: None,
+        detrend: Detrend::None,
+        scaling: Scaling::Spectrum,
+        floor: POWER_FLOOR,
+    };
     let power = cepstrum::power_cepstrum(&x, n, &options).unwrap();
     let rceps = cepstrum::real_cepstrum(&x, n, n, AMPLITUDE_FLOOR).unwrap();
     let (cceps, nd) = cepstrum::complex_cepstrum(&x, n, n, AMPLITUDE_FLOOR).unwrap();
@@ -212,31 +245,72 @@ fn unedited_cepstral_edit_returns_the_signal() {
 fn lifter_zeroes_both_halves_of_each_rahmonic() {
     let n = 100;
     let mut c = vec![1.0; 2 * n];
-    let band = Band { period: 10.0, count: 3, width: 2.0 };
+    let band = Band {
+        period: 10.0,
+        count: 3,
+        width: 2.0,
+    };
     cepstrum::lifter(&mut c, n, 1.0, &[band], None).unwrap();
     for row in c.chunks(n) {
         let zeroed: Vec<usize> = (0..n).filter(|&j| row[j] == 0.0).collect();
-        assert_eq!(zeroed, vec![9, 10, 11, 19, 20, 21, 29, 30, 31, 69, 70, 71, 79, 80, 81, 89, 90, 91]);
+        assert_eq!(
+            zeroed,
+            vec![9, 10, 11, 19, 20, 21, 29, 30, 31, 69, 70, 71, 79, 80, 81, 89, 90, 91]
+        );
     }
     // A zero width still removes the nearest coefficient; a short-pass lifter keeps the start.
     let mut c = vec![1.0; n];
-    cepstrum::lifter(&mut c, n, 0.5, &[Band { period: 3.1, count: 1, width: 0.0 }], Some(20.0)).unwrap();
+    cepstrum::lifter(
+        &mut c,
+        n,
+        0.5,
+        &[Band {
+            period: 3.1,
+            count: 1,
+            width: 0.0,
+        }],
+        Some(20.0),
+    )
+    .unwrap();
     let zeroed: Vec<usize> = (0..n).filter(|&j| c[j] == 0.0).collect();
-    assert_eq!(zeroed, vec![6, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 94]);
+    assert_eq!(
+        zeroed,
+        vec![6, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 94]
+    );
 }
 
 #[test]
 fn zoom_matches_a_direct_sum() {
     let mut rng = Rng(5);
-    for (n, m, endpoint) in [(1usize, 1usize, false), (37, 11, false), (128, 300, true), (1000, 64, false)] {
+    for (n, m, endpoint) in [
+        (1usize, 1usize, false),
+        (37, 11, false),
+        (128, 300, true),
+        (1000, 64, false),
+    ] {
         let x = rng.signal(n);
         let (fs, f_lo, f_hi) = (200.0, 17.3, 61.9);
-        let got = zoom_fft(&x, n, &ZoomOptions { fs, f_lo, f_hi, m, endpoint }).unwrap();
+        let got = zoom_fft(
+            &x,
+            n,
+            &ZoomOptions {
+                fs,
+                f_lo,
+                f_hi,
+                m,
+                endpoint,
+            },
+        )
+        .unwrap();
         let step = (f_hi - f_lo) / if endpoint { (m - 1) as f64 } else { m as f64 };
         let scale = x.iter().map(|v| v.abs()).sum::<f64>();
         for (k, z) in got.iter().enumerate() {
             let f = f_lo + k as f64 * step;
-            let want: Complex64 = x.iter().enumerate().map(|(j, v)| Complex64::from_polar(*v, -2.0 * PI * f * j as f64 / fs)).sum();
+            let want: Complex64 = x
+                .iter()
+                .enumerate()
+                .map(|(j, v)| Complex64::from_polar(*v, -2.0 * PI * f * j as f64 / fs))
+                .sum();
             assert!((z - want).norm() < 1e-11 * scale, "n {n} bin {k}: {z} against {want}");
         }
     }
@@ -248,24 +322,70 @@ fn bad_input_is_an_error_naming_the_parameter() {
         Err(GearError::InvalidArgument { name, .. }) => name,
         other => panic!("expected InvalidArgument, got {other:?}"),
     };
-    let p = PeriodogramOptions { fs: 1.0, window: None, detrend: Detrend::Constant, scaling: Scaling::Density, nfft: None };
+    let p = PeriodogramOptions {
+        fs: 1.0,
+        window: None,
+        detrend: Detrend::Constant,
+        scaling: Scaling::Density,
+        nfft: None,
+    };
     assert_eq!(name(periodogram(&[1.0, f64::NAN], 2, &p)), "x");
     assert_eq!(name(periodogram(&[], 0, &p)), "x");
     assert_eq!(name(periodogram(&[1.0, 2.0, 3.0], 2, &p)), "x");
-    assert_eq!(name(periodogram(&[1.0, 2.0], 2, &PeriodogramOptions { window: Some(&[1.0]), ..p })), "window");
-    assert_eq!(name(periodogram(&[1.0, 2.0], 2, &PeriodogramOptions { fs: -1.0, ..p })), "fs");
-    assert_eq!(name(periodogram(&[1.0, 2.0], 2, &PeriodogramOptions { nfft: Some(0), ..p })), "nfft");
-    let c = PowerCepstrumOptions { fs: 1.0, window: None, detrend: Detrend::Constant, scaling: Scaling::Density, floor: POWER_FLOOR };
+    assert_eq!(
+        name(periodogram(
+            &[1.0, 2.0],
+            2,
+            &PeriodogramOptions {
+                window: Some(&[1.0]),
+                ..p
+            }
+        )),
+        "window"
+    );
+    assert_eq!(
+        name(periodogram(&[1.0, 2.0], 2, &PeriodogramOptions { fs: -1.0, ..p })),
+        "fs"
+    );
+    assert_eq!(
+        name(periodogram(&[1.0, 2.0], 2, &PeriodogramOptions { nfft: Some(0), ..p })),
+        "nfft"
+    );
+    let c = PowerCepstrumOptions {
+        fs: 1.0,
+        window: None,
+        detrend: Detrend::Constant,
+        scaling: Scaling::Density,
+        floor: POWER_FLOOR,
+    };
     assert_eq!(name(cepstrum::power_cepstrum(&[4.0; 16], 16, &c)), "x");
     assert_eq!(name(cepstrum::power_cepstrum(&[4.0], 1, &c)), "x");
     assert_eq!(name(cepstrum::power_cepstrum(&[1.0, f64::INFINITY], 2, &c)), "x");
-    assert_eq!(name(cepstrum::power_cepstrum(&[1.0, 2.0], 2, &PowerCepstrumOptions { floor: 0.0, ..c })), "floor");
+    assert_eq!(
+        name(cepstrum::power_cepstrum(
+            &[1.0, 2.0],
+            2,
+            &PowerCepstrumOptions { floor: 0.0, ..c }
+        )),
+        "floor"
+    );
     assert_eq!(name(cepstrum::real_cepstrum(&[0.0; 8], 8, 8, AMPLITUDE_FLOOR)), "x");
     assert_eq!(name(cepstrum::inverse_complex_cepstrum(&[1.0; 4], 4, &[0, 0])), "nd");
     assert_eq!(name(cepstrum::inverse_complex_cepstrum(&[800.0; 4], 4, &[0])), "c");
-    let z = ZoomOptions { fs: 1.0, f_lo: 0.3, f_hi: 0.2, m: 4, endpoint: false };
+    let z = ZoomOptions {
+        fs: 1.0,
+        f_lo: 0.3,
+        f_hi: 0.2,
+        m: 4,
+        endpoint: false,
+    };
     assert!(matches!(zoom_fft(&[1.0; 8], 8, &z), Err(GearError::InvalidArgument { ref name, .. }) if name == "f_lo"));
-    let z = ZoomOptions { f_lo: 0.1, endpoint: true, m: 1, ..z };
+    let z = ZoomOptions {
+        f_lo: 0.1,
+        endpoint: true,
+        m: 1,
+        ..z
+    };
     assert!(matches!(zoom_fft(&[1.0; 8], 8, &z), Err(GearError::InvalidArgument { ref name, .. }) if name == "n"));
 }
 

@@ -14,8 +14,8 @@
 
 use rustfft::num_complex::Complex64;
 
-use super::plans::{self, try_complex_zeros};
 use super::check_batch;
+use super::plans::{self, try_complex_zeros};
 use crate::error::{check_positive, GearError, Result};
 
 use std::f64::consts::PI;
@@ -57,16 +57,34 @@ fn fast_length(len: usize) -> usize {
 pub fn zoom_fft(x: &[f64], n: usize, options: &ZoomOptions) -> Result<Vec<Complex64>> {
     let rows = check_batch(x, n, 1)?;
     check_positive("fs", options.fs)?;
-    let ZoomOptions { fs, f_lo, f_hi, m, endpoint } = *options;
+    let ZoomOptions {
+        fs,
+        f_lo,
+        f_hi,
+        m,
+        endpoint,
+    } = *options;
     if !f_lo.is_finite() || !f_hi.is_finite() || f_lo >= f_hi {
-        return Err(GearError::invalid("f_lo", format!("finite band edges with f_lo < f_hi, got [{f_lo}, {f_hi}]")));
+        return Err(GearError::invalid(
+            "f_lo",
+            format!("finite band edges with f_lo < f_hi, got [{f_lo}, {f_hi}]"),
+        ));
     }
     if m < 1 || (endpoint && m < 2) {
-        return Err(GearError::invalid("n", format!("at least {} frequencies, got {m}", if endpoint { 2 } else { 1 })));
+        return Err(GearError::invalid(
+            "n",
+            format!("at least {} frequencies, got {m}", if endpoint { 2 } else { 1 }),
+        ));
     }
     // scipy's `scale`: the band in units of fs, stretched when the end point is included.
-    let span = if endpoint { (f_hi - f_lo) * m as f64 / (fs * (m - 1) as f64) } else { (f_hi - f_lo) / fs };
-    let len = n.checked_add(m - 1).ok_or(GearError::OutOfMemory { bytes: u128::MAX })?;
+    let span = if endpoint {
+        (f_hi - f_lo) * m as f64 / (fs * (m - 1) as f64)
+    } else {
+        (f_hi - f_lo) / fs
+    };
+    let len = n
+        .checked_add(m - 1)
+        .ok_or(GearError::OutOfMemory { bytes: u128::MAX })?;
     if len > 1 << 26 {
         // Beyond this j^2 is no longer exact in float64 and the chirp loses its phase.
         return Err(GearError::invalid("n", format!("len(x) + n - 1 <= 2^26, got {len}")));
