@@ -57,6 +57,24 @@ def test_a_cracked_pinion_tooth_raises_the_shaft_rahmonic():
     assert np.all(levels[1] > 2.0 * levels[0]), levels
 
 
+def test_wear_on_all_pinion_teeth_raises_the_mesh_harmonics():
+    """MODEL.md section 6 with the potential-energy stiffness: a uniform stiffness loss on every
+    tooth keeps k(t) periodic with T_e but lowers it, so q and its mesh harmonics grow (about
+    1 / (1 - severity) for the quasi-static part) and the 1/f1 rahmonic stays near healthy."""
+    fs, fe = 5000.0, PAIR.mesh_frequency(550.0)
+    kw = dict(stiffness=MODEL, duration=1.0, fs=fs, substeps=60, discard=0.03)
+    spectra, rahmonics = [], []
+    for defects in ((), (gearcore.DistributedDefect("pinion", severity=0.1),)):
+        result = gearcore.simulate(defects=defects, **kw)
+        f, S = gearcore.power_spectrum(result.q, fs=fs, scaling="spectrum")
+        spectra.append([S[np.argmin(np.abs(f - h * fe))] for h in (1, 2)])
+        tau, c = gearcore.power_cepstrum(result.q, fs=fs)
+        rahmonics.append(gearcore.rahmonic_amplitudes(tau, c, 1.0 / PAIR.shaft_frequencies(550.0)[0], 1).value[0])
+    amplitude_ratio = np.sqrt(np.array(spectra[1]) / np.array(spectra[0]))
+    assert np.all(amplitude_ratio > 1.05), amplitude_ratio
+    assert rahmonics[1] == pytest.approx(rahmonics[0], rel=0.3), rahmonics
+
+
 def _ross_gear_module():
     """ROSS's gear module without the package's __init__, whose imports (ccp, CoolProp, REFPROP
     wrappers) have nothing to do with gears and pull in most of a thermodynamics stack."""
