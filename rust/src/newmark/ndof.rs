@@ -532,16 +532,20 @@ fn constant_load_steps<A: MulAdd, const N: usize, const D: usize>(
         // The state in registers: the map is read from cache, off the dependency chain.
         let mut xs = [0.0; D];
         xs.copy_from_slice(x);
-        while s < to {
-            let stop = recorder.next_before(to).unwrap_or(to);
-            for _ in s..stop {
+        // Blocks of `substeps` steps, each ending on a sample, then the tail to `to`.
+        let records = recorder.count_before(to);
+        let mut next = recorder.next;
+        for i in 0..records {
+            for _ in s..next {
                 increment_fixed::<A, D>(&level.map, &level.constant_load, &mut xs);
             }
-            s = stop;
-            if s < to {
-                write_sample::<A, N, D>(n, level, &xs, minv_f, scratch, out, recorder.index);
-                recorder.advance(1);
-            }
+            write_sample::<A, N, D>(n, level, &xs, minv_f, scratch, out, recorder.index + i);
+            s = next;
+            next += recorder.substeps;
+        }
+        recorder.advance(records);
+        for _ in s..to {
+            increment_fixed::<A, D>(&level.map, &level.constant_load, &mut xs);
         }
         x.copy_from_slice(&xs);
         return;
