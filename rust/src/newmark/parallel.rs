@@ -3,12 +3,13 @@
 //! The output is cut into one block per thread. Block 0 starts from the true state; each later
 //! block starts `overlap` samples early from the quasi-static state `u = F / k, v = 0` and
 //! discards what it computes before its own first sample. The start state's influence decays
-//! at least as fast as the slowest damped level, `exp(-sigma t)` with
-//! `sigma = c(k_low) / (2 m)`, so an overlap of `ln(1 / TOLERANCE) / sigma` seconds makes each
-//! block agree with the serial run to [`TOLERANCE`] of the response (a test checks 1e-12).
+//! at the rate of the one-period map's Floquet multipliers, and never slower than the slowest
+//! damped level (see [`overlap_samples`]), so the overlap makes each block agree with the
+//! serial run to [`TOLERANCE`] of the response (a test checks 1e-12).
 //! Without enough damping for that, or with too few samples per thread, the run is serial.
 //! Unlike chunking, the result is not bit-identical to the serial run.
 
+use super::periodic::periodic_state;
 use super::sdof::{integrate, Method, Sdof, SdofOutput, SdofState};
 use super::Grid;
 use crate::error::{GearError, Result};
@@ -18,11 +19,27 @@ use crate::mesh_stiffness::Timeline;
 pub const TOLERANCE: f64 = 1e-14;
 
 /// Output samples of overlap needed for [`TOLERANCE`], or None without the damping for it.
+///
+/// Two bounds, the smaller wins: the slowest damped level, `exp(-sigma_low t)`, which holds for
+/// any load; and, under a constant load, the Floquet multipliers of the pattern's period
+/// (`periodic::periodic_state`), which measure the decay the stiffness pattern actually gives
+/// (with proportional damping about the mean-stiffness rate, faster than the slowest level's),
+/// plus one period of margin for the transient's growth within a period.
 pub fn overlap_samples<T: Timeline>(system: &Sdof, timeline: &T, grid: &Grid) -> Option<usize> {
     let sigma = system.damping.at(timeline.lowest_stiffness()) / (2.0 * system.mass);
-    let seconds = (1.0 / TOLERANCE).ln() / sigma;
+    if !(sigma > 0.0) {
+        return None;
+    }
+    let mut seconds = (1.0 / TOLERANCE).ln() / sigma;
+    if let Ok(state) = periodic_state(system, timeline) {
+        let period = timeline.segment_start(timeline.period_segments());
+        if state.spectral_radius > 0.0 && period.is_finite() {
+            let periods = TOLERANCE.ln() / state.spectral_radius.ln();
+            seconds = seconds.min((periods.ceil() + 1.0) * period);
+        }
+    }
     let samples = (seconds * grid.rate() / grid.substeps() as f64).ceil();
-    (sigma > 0.0 && samples.is_finite() && samples < usize::MAX as f64).then_some(samples as usize)
+    (samples.is_finite() && samples < usize::MAX as f64).then_some(samples as usize)
 }
 
 /// Like [`integrate`], on up to `threads` threads. Returns the number of threads used.
