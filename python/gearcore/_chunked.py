@@ -154,6 +154,7 @@ class ChunkedRun:
         if start == "periodic":
             if model != "elastic" or callable(torque) or isinstance(stiffness, FourierStiffness):
                 raise ValueError("start: 'periodic' needs the elastic model, RectangularStiffness and a constant torque")
+            assert isinstance(self.timeline, _gearcore.RectangularMesh)  # checked just above
             u0, v0, _, _ = _gearcore.periodic_state(self.timeline, m_e, self.c_constant, self.c_proportional,
                                                      float(first[0]) / self.r1)
             self._state: tuple = (0, u0, v0)

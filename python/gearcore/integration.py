@@ -116,13 +116,16 @@ def _integrate(m: ArrayLike, c: ArrayLike, k: ArrayLike, f: np.ndarray, dt: floa
         raise ValueError(f"f: expected shape (n_steps + 1, {n}) with n_steps >= 1, got {force.shape}")
     _validate.memory(3 * force.size, "this integration")
     initial = []
-    for name, x in (("u0", u0), ("v0", v0)):
-        x = np.broadcast_to(_validate.float_array(name, x, (0, 1)), (n,)) if np.ndim(x) == 0 else _validate.float_array(name, x, 1)
-        if x.shape != (n,):
-            raise ValueError(f"{name}: expected {n} values, got shape {x.shape}")
-        initial.append(x.tolist())
+    for name, value in (("u0", u0), ("v0", v0)):
+        values = _validate.float_array(name, value, (0, 1))
+        if np.ndim(value) == 0:  # a scalar for every DOF (float_array makes it shape (1,))
+            values = np.broadcast_to(values, (n,))
+        if values.shape != (n,):
+            raise ValueError(f"{name}: expected {n} values, got shape {values.shape}")
+        initial.append(values.tolist())
     force = np.concatenate([force, force[-1:]])
+    m_matrix, c_matrix, k_matrix = matrices
     u, v, a, _, _ = _gearcore.integrate_ndof(
-        0.0, *matrices, None, 0.0, 0.0, force, dt, 1.0 / dt, 1, force.shape[0] - 1,
+        0.0, m_matrix, c_matrix, k_matrix, None, 0.0, 0.0, force, dt, 1.0 / dt, 1, force.shape[0] - 1,
         u=initial[0], v=initial[1], record_stiffness=False, gamma=gamma, beta=beta, method=method)
     return u, v, a

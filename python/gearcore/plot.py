@@ -21,7 +21,7 @@ is loaded on first use).
 
 from __future__ import annotations
 
-from typing import Any, Optional, Sequence
+from typing import Any, Optional, Sequence, Union
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -51,7 +51,7 @@ def _gear(gear: Optional[GearFrequencies]) -> Optional[GearFrequencies]:
     return gear
 
 
-def _mark(ax: Axes, positions: Sequence[float], family: str, label: str) -> None:
+def _mark(ax: Axes, positions: Union[Sequence[float], np.ndarray], family: str, label: str) -> None:
     for i, x in enumerate(positions):
         ax.axvline(x, color=COLOURS[family], linestyle=":", linewidth=0.9, gid=family,
                    label=label if i == 0 else "_nolegend_")
@@ -207,9 +207,10 @@ def plot_zoom(x: Any, fs: float, gear: GearFrequencies, *, harmonic: int = 1, ha
     >>> ax.get_xlim()[0] < g.fe < ax.get_xlim()[1]
     True
     """
-    ax, gear = _axes(ax), _gear(gear)
-    if gear is None:
+    ax, known = _axes(ax), _gear(gear)
+    if known is None:
         raise TypeError("gear: expected GearFrequencies, the zoom is centred on a mesh harmonic")
+    gear = known
     harmonic = _validate.integer("harmonic", harmonic, 1)
     half_width = _validate.positive("half_width", half_width)
     orders = _validate.integer("orders", orders, 0)
@@ -251,7 +252,7 @@ def plot_overlay(healthy: Any, defect: Any, fs: float, gear: Optional[GearFreque
     ['healthy', 'defect']
     """
     _validate.choice("kind", kind, ("spectrum", "cepstrum", "zoom"))
-    draw = {"spectrum": plot_spectrum, "cepstrum": plot_cepstrum, "zoom": plot_zoom}[kind]
+    draw: Any = {"spectrum": plot_spectrum, "cepstrum": plot_cepstrum, "zoom": plot_zoom}[kind]
     ax = draw(healthy, fs, gear, label=labels[0], ax=_axes(ax), **options)
     # The marks are drawn once, with the healthy curve; the defect curve goes on top.
     ax = draw(defect, fs, None if kind != "zoom" else gear, label=labels[1], ax=ax, **options)

@@ -15,7 +15,7 @@ import io
 import wave
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Optional, Union
+from typing import Any, Optional, Union
 
 import numpy as np
 
@@ -77,7 +77,7 @@ def _read_wav(path: Path) -> Record:
         width, channels, rate, frames = f.getsampwidth(), f.getnchannels(), f.getframerate(), f.readframes(f.getnframes())
     if width not in (1, 2, 4):
         raise ValueError(f"{path}: expected 8, 16 or 32-bit PCM, got {8 * width}-bit samples")
-    dtype = {1: np.uint8, 2: "<i2", 4: "<i4"}[width]
+    dtype: Any = {1: np.uint8, 2: "<i2", 4: "<i4"}[width]
     data = np.frombuffer(frames, dtype=dtype).astype(np.float64)
     if width == 1:
         data -= 128.0

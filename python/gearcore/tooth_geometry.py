@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable, Optional
+from typing import Any, Callable, Optional
 
 import numpy as np
 
@@ -56,7 +56,7 @@ _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(48)
 Section = Callable[[np.ndarray, np.ndarray], "tuple[np.ndarray, np.ndarray]"]
 
 
-def involute(angle: np.ndarray) -> np.ndarray:
+def involute(angle: Any) -> Any:
     """inv(a) = tan(a) - a, rad."""
     return np.tan(angle) - angle
 
