@@ -127,3 +127,11 @@ def test_exact_runs_cut_into_chunks_equal_one_run_bit_for_bit():
     chunks = gearcore.simulate_chunks(method="exact", duration=0.3, chunk_samples=777)
     whole = gearcore.simulate(method="exact", duration=0.3)
     assert np.array_equal(np.concatenate([c.q for c in chunks]), whole.q)
+
+
+def test_the_result_says_how_it_was_computed(tmp_path):
+    result = gearcore.simulate(method="exact", start="periodic", duration=0.01)
+    assert (result.method, result.start) == ("exact", "periodic")
+    pytest.importorskip("h5py")
+    stored = gearcore.simulate(method="exact", duration=0.01, out=tmp_path / "run.h5")
+    assert gearcore.read_run(stored.path).method == "exact"

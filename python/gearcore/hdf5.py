@@ -175,5 +175,6 @@ def read_run(path: PathLike) -> SimulationResult:
             substeps=int(f.attrs["substeps"]), discard=float(f.attrs["discard"]), decimate=int(f.attrs["decimate"]),
             antialias=bool(f.attrs["antialias"]), noise=json.loads(f.attrs["noise"]),
             seed=None if seed < 0 else seed, spectrum=spectrum,
+            method=p.get("method", "newmark"), start=p.get("start", "static"),
             **{name: arrays.get(name) for name in ("theta1", "theta2", "omega1", "omega2")},
         )

@@ -36,7 +36,10 @@ class SimulationResult:
     static_deflection : float
         F / k_m, m: the scale of q.
     substeps : int
-        Internal Newmark steps per sample of the integration grid (fs * decimate).
+        Internal steps per sample of the integration grid (fs * decimate).
+    method, start : str
+        How the steps were taken ("newmark" or "exact") and where the run started ("static"
+        or "periodic").
     decimate, antialias : int, bool
         Output decimation and whether the anti-aliasing filter was applied.
     noise : dict
@@ -74,6 +77,8 @@ class SimulationResult:
     noise: dict = field(default_factory=dict)
     seed: Optional[int] = None
     spectrum: Optional[WelchSpectrum] = field(default=None, repr=False)
+    method: str = "newmark"
+    start: str = "static"
 
     @property
     def mesh_frequency(self) -> float:

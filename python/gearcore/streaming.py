@@ -104,7 +104,7 @@ class Stream:
             defects=run.defects, speed_rpm=run.speed_rpm, torque=run.torque, damping_ratio=run.damping_ratio,
             damping=run.damping, model=run.model, substeps=run.substeps, discard=run.n_discard / run.fs,
             decimate=self.decimate, antialias=self.antialias, noise=dict(self.noise), seed=self.seed,
-            spectrum=spectrum, **angles,
+            spectrum=spectrum, method=run.method, start=run.start, **angles,
         )
 
 
