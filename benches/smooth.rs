@@ -14,7 +14,8 @@ const M_E: f64 = 0.10745;
 const F: f64 = 967.0;
 const FS: f64 = 2e6; // internal = output rate: every step kept
 
-fn arched(eps: f64, samples: usize) -> Vec<f64> {
+/// A pair stiffness that rises and falls over its contact (N/m), sampled at `samples` points.
+fn arched(samples: usize) -> Vec<f64> {
     (0..samples)
         .map(|i| 2.2e7 + 1.8e7 * (std::f64::consts::PI * i as f64 / (samples - 1) as f64).sin())
         .collect()
@@ -33,8 +34,8 @@ fn smooth_vs_piecewise(c: &mut Criterion) {
     let eps = 1.656;
     let mut pinion = vec![0usize; 22];
     pinion[3] = 1;
-    let mut curves = arched(eps, 401);
-    curves.extend(arched(eps, 401).iter().map(|k| 0.7 * k));
+    let mut curves = arched(401);
+    curves.extend(arched(401).iter().map(|k| 0.7 * k));
     let tabulated = TabulatedMesh::new(eps, TE, 401, curves, pinion, vec![0; 44]).unwrap();
     let rectangular = RectangularMesh::healthy(6e7, 3e7, eps, TE).unwrap();
     let n = 1_000_000usize;
