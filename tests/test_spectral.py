@@ -84,7 +84,9 @@ def test_power_spectrum_matches_scipy_for_any_length(n, extra, window, detrend, 
     nfft = max(1, n + extra)
     _, S = gearcore.power_spectrum(x, window=window, detrend=detrend, nfft=nfft)
     _, S_ref = ss.periodogram(x, window=window, detrend=detrend, nfft=nfft)
-    scale = max(np.max(np.abs(S_ref)), 1e-20)  # n = 1 detrended: zero, or scipy's 1e-31 residue
+    # n = 1 detrended: zero here, scipy's rounding residue (1e-30) there; judged against the
+    # rounding of a signal of this power.
+    scale = max(np.max(np.abs(S_ref)), 1e-12 * np.mean(x**2))
     assert np.max(np.abs(S - S_ref)) <= 1e-10 * scale
 
 
