@@ -6,7 +6,7 @@ use numpy::{
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
-use super::{detached, to_py_err, zeros};
+use super::{detached, to_py_err, zeros, FreshOutput};
 use crate::error::{try_zeros, GearError};
 use crate::force::Force;
 use crate::mesh_stiffness::{self as ms, Timeline};
@@ -200,53 +200,58 @@ pub fn integrate_sdof<'py>(
             .map(|a| a.as_slice_mut().expect("new arrays are contiguous"))
     };
     let exact = parse_method(method)?;
+    let fresh = FreshOutput::of(&[&*uo, &*vo, &*ao, &*ko]);
     let end = detached(py, move || {
-        let scheme = Scheme::new(gamma, beta)?;
-        let method = if exact { Method::Exact } else { Method::Newmark(scheme) };
-        let grid = Grid::new(fs, substeps)?;
-        let system = Sdof {
-            mass,
-            damping: Damping::new(damping_constant, damping_proportional)?,
-            force: force_from(&force_values, force_interval, force_first, 1)?,
-        };
-        let out = SdofOutput {
-            u: uo,
-            v: vo,
-            a: ao,
-            k: ko,
-        };
-        let state = match &stiffness {
-            StiffnessArg::Rectangular(mesh) => run_sdof(&system, method, mesh, &grid, step, u, v, n_out, out, threads)?,
-            StiffnessArg::Constant(k) => run_sdof(
-                &system,
-                method,
-                &ms::ConstantStiffness(*k),
-                &grid,
-                step,
-                u,
-                v,
-                n_out,
-                out,
-                threads,
-            )?,
-            StiffnessArg::Fourier(_) if exact => {
-                return Err(GearError::invalid(
-                    "method",
-                    "'newmark' for a smooth (Fourier) stiffness",
-                ))
-            }
-            StiffnessArg::Fourier(mesh) => {
-                // A smooth stiffness has no segments; the position only carries the step.
-                let mut state = SdofState {
-                    position: Position { step, segment: 0 },
+        fresh.while_writing(|| {
+            let scheme = Scheme::new(gamma, beta)?;
+            let method = if exact { Method::Exact } else { Method::Newmark(scheme) };
+            let grid = Grid::new(fs, substeps)?;
+            let system = Sdof {
+                mass,
+                damping: Damping::new(damping_constant, damping_proportional)?,
+                force: force_from(&force_values, force_interval, force_first, 1)?,
+            };
+            let out = SdofOutput {
+                u: uo,
+                v: vo,
+                a: ao,
+                k: ko,
+            };
+            let state = match &stiffness {
+                StiffnessArg::Rectangular(mesh) => {
+                    run_sdof(&system, method, mesh, &grid, step, u, v, n_out, out, threads)?
+                }
+                StiffnessArg::Constant(k) => run_sdof(
+                    &system,
+                    method,
+                    &ms::ConstantStiffness(*k),
+                    &grid,
+                    step,
                     u,
                     v,
-                };
-                sdof::integrate_smooth(&system, scheme, &|t| mesh.at(t), &grid, &mut state, n_out, out)?;
-                state
-            }
-        };
-        Ok((state.position.step, state.u, state.v))
+                    n_out,
+                    out,
+                    threads,
+                )?,
+                StiffnessArg::Fourier(_) if exact => {
+                    return Err(GearError::invalid(
+                        "method",
+                        "'newmark' for a smooth (Fourier) stiffness",
+                    ))
+                }
+                StiffnessArg::Fourier(mesh) => {
+                    // A smooth stiffness has no segments; the position only carries the step.
+                    let mut state = SdofState {
+                        position: Position { step, segment: 0 },
+                        u,
+                        v,
+                    };
+                    sdof::integrate_smooth(&system, scheme, &|t| mesh.at(t), &grid, &mut state, n_out, out)?;
+                    state
+                }
+            };
+            Ok((state.position.step, state.u, state.v))
+        })
     })?;
     let [uo, vo, ao, ko] = arrays;
     Ok((uo, vo, ao, ko, end))
@@ -351,57 +356,60 @@ pub fn integrate_ndof<'py>(
         )
     };
     let exact = parse_method(method)?;
+    let fresh = FreshOutput::of(&[&*uo, &*vo, &*ao, &*ko]);
     let end = detached(py, move || {
-        let method = if exact {
-            Method::Exact
-        } else {
-            Method::Newmark(Scheme::new(gamma, beta)?)
-        };
-        let grid = Grid::new(fs, substeps)?;
-        let mesh = match &direction {
-            Some(direction) => Some(MeshCoupling {
-                direction,
-                damping: Damping::new(mesh_damping_constant, mesh_damping_proportional)?,
-            }),
-            None => None,
-        };
-        let system = Ndof {
-            n,
-            mass: &m,
-            damping: &c,
-            stiffness: &k,
-            mesh,
-            force: force_from(&force_values, force_interval, force_first, n)?,
-        };
-        let out = NdofOutput {
-            u: uo,
-            v: vo,
-            a: ao,
-            k: ko,
-        };
-        let u0 = u.unwrap_or_else(|| vec![0.0; n]);
-        let v0 = v.unwrap_or_else(|| vec![0.0; n]);
-        let state = match &stiffness {
-            StiffnessArg::Rectangular(mesh) => run_ndof(&system, method, mesh, &grid, step, u0, v0, n_out, out)?,
-            StiffnessArg::Constant(k) => run_ndof(
-                &system,
-                method,
-                &ms::ConstantStiffness(*k),
-                &grid,
-                step,
-                u0,
-                v0,
-                n_out,
-                out,
-            )?,
-            StiffnessArg::Fourier(_) => {
-                return Err(GearError::invalid(
-                    "stiffness",
-                    "a RectangularMesh or a constant for N-DOF models",
-                ))
-            }
-        };
-        Ok((state.position.step, state.u, state.v, state.a))
+        fresh.while_writing(|| {
+            let method = if exact {
+                Method::Exact
+            } else {
+                Method::Newmark(Scheme::new(gamma, beta)?)
+            };
+            let grid = Grid::new(fs, substeps)?;
+            let mesh = match &direction {
+                Some(direction) => Some(MeshCoupling {
+                    direction,
+                    damping: Damping::new(mesh_damping_constant, mesh_damping_proportional)?,
+                }),
+                None => None,
+            };
+            let system = Ndof {
+                n,
+                mass: &m,
+                damping: &c,
+                stiffness: &k,
+                mesh,
+                force: force_from(&force_values, force_interval, force_first, n)?,
+            };
+            let out = NdofOutput {
+                u: uo,
+                v: vo,
+                a: ao,
+                k: ko,
+            };
+            let u0 = u.unwrap_or_else(|| vec![0.0; n]);
+            let v0 = v.unwrap_or_else(|| vec![0.0; n]);
+            let state = match &stiffness {
+                StiffnessArg::Rectangular(mesh) => run_ndof(&system, method, mesh, &grid, step, u0, v0, n_out, out)?,
+                StiffnessArg::Constant(k) => run_ndof(
+                    &system,
+                    method,
+                    &ms::ConstantStiffness(*k),
+                    &grid,
+                    step,
+                    u0,
+                    v0,
+                    n_out,
+                    out,
+                )?,
+                StiffnessArg::Fourier(_) => {
+                    return Err(GearError::invalid(
+                        "stiffness",
+                        "a RectangularMesh or a constant for N-DOF models",
+                    ))
+                }
+            };
+            Ok((state.position.step, state.u, state.v, state.a))
+        })
     })?;
     let [uo, vo, ao] = states;
     Ok((uo, vo, ao, stiffness_out, end))

@@ -66,6 +66,70 @@ where
     }
 }
 
+/// The address ranges of fresh output arrays, whose pages a second thread faults in while a
+/// kernel writes them. Writing fresh memory costs a page fault per page (the kernel zeroes
+/// it), about as long as the arithmetic of the steps that fill it; populating the pages ahead
+/// on the other core takes that off the writer's path. `MADV_POPULATE_WRITE` faults pages in
+/// without touching their contents, so it cannot race with the writes.
+pub(crate) struct FreshOutput(Vec<(usize, usize)>);
+
+impl FreshOutput {
+    /// Below this many bytes the thread costs more than it saves.
+    const MIN_BYTES: usize = 8 << 20;
+    const CHUNK: usize = 2 << 20;
+
+    pub(crate) fn of(buffers: &[&[f64]]) -> Self {
+        FreshOutput(
+            buffers
+                .iter()
+                .map(|b| (b.as_ptr() as usize, std::mem::size_of_val(*b)))
+                .collect(),
+        )
+    }
+
+    /// Run `work` while the pages are populated.
+    pub(crate) fn while_writing<T>(self, work: impl FnOnce() -> T) -> T {
+        let total: usize = self.0.iter().map(|(_, len)| len).sum();
+        if total < Self::MIN_BYTES || !cfg!(target_os = "linux") {
+            return work();
+        }
+        std::thread::scope(|scope| {
+            scope.spawn(|| self.populate());
+            work()
+        })
+    }
+
+    /// Chunk by chunk, every array at the same offset, in the order the kernel writes them.
+    fn populate(&self) {
+        let longest = self.0.iter().map(|(_, len)| *len).max().unwrap_or(0);
+        for offset in (0..longest).step_by(Self::CHUNK) {
+            for &(start, len) in &self.0 {
+                if offset < len && !populate_range(start + offset, Self::CHUNK.min(len - offset)) {
+                    return; // not supported here (Linux < 5.14): the writer faults its own pages
+                }
+            }
+        }
+    }
+}
+
+/// Fault in the whole pages inside `[start, start + len)` for writing; false if unsupported.
+#[cfg(target_os = "linux")]
+fn populate_range(start: usize, len: usize) -> bool {
+    const PAGE: usize = 4096;
+    let first = start.div_ceil(PAGE) * PAGE;
+    let end = (start + len) / PAGE * PAGE;
+    if end <= first {
+        return true;
+    }
+    // SAFETY: madvise on pages of live allocations of ours; POPULATE_WRITE changes no contents.
+    unsafe { libc::madvise(first as *mut libc::c_void, end - first, libc::MADV_POPULATE_WRITE) == 0 }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn populate_range(_start: usize, _len: usize) -> bool {
+    false
+}
+
 #[pymodule]
 mod _gearcore {
     #[pymodule_export]
