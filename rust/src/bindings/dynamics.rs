@@ -43,14 +43,7 @@ impl RectangularMesh {
 
     /// k(t) at each time t >= 0 (s), N/m.
     fn stiffness_at<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let times = t.as_slice()?.to_vec();
-        let mesh = self.0.clone();
-        let k = detached(py, move || {
-            let mut k = try_zeros(times.len())?;
-            mesh.stiffness_at(&times, &mut k)?;
-            Ok(k)
-        })?;
-        Ok(k.into_pyarray(py))
+        stiffness_at_times(py, &self.0, t)
     }
 
     /// Start time of segment j (s): segment 2n is cycle n's double contact, 2n + 1 its single.
@@ -114,7 +107,12 @@ impl StiffnessArg {
     }
 }
 
-fn force_from(values: &[f64], interval: Option<f64>, first: u64, dim: usize) -> Result<Force<'_>, GearError> {
+pub(super) fn force_from(
+    values: &[f64],
+    interval: Option<f64>,
+    first: u64,
+    dim: usize,
+) -> Result<Force<'_>, GearError> {
     match interval {
         Some(interval) => Ok(Force::Sampled {
             interval,
@@ -141,7 +139,36 @@ fn parse_method(method: &str) -> PyResult<bool> {
     }
 }
 
-type SdofResult<'py> = (
+/// The four output arrays (u, v, a, k) of a one-DOF run, allocated before it so that a refused
+/// allocation is a MemoryError: empty when not recorded, k empty unless `record_stiffness`.
+pub(super) fn sdof_outputs<'py>(
+    py: Python<'py>,
+    n_out: usize,
+    record: bool,
+    record_stiffness: bool,
+) -> PyResult<[Bound<'py, PyArray1<f64>>; 4]> {
+    let len = if record { n_out } else { 0 };
+    let k_len = if record_stiffness { len } else { 0 };
+    Ok([zeros(py, len)?, zeros(py, len)?, zeros(py, len)?, zeros(py, k_len)?])
+}
+
+/// k(t) of a timeline at each time t >= 0 (s), N/m, with the GIL released.
+pub(super) fn stiffness_at_times<'py, T: Timeline + Clone + Send>(
+    py: Python<'py>,
+    timeline: &T,
+    t: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let times = t.as_slice()?.to_vec();
+    let timeline = timeline.clone();
+    let k = detached(py, move || {
+        let mut k = try_zeros(times.len())?;
+        timeline.stiffness_at(&times, &mut k)?;
+        Ok(k)
+    })?;
+    Ok(k.into_pyarray(py))
+}
+
+pub(super) type SdofResult<'py> = (
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
@@ -190,9 +217,7 @@ pub fn integrate_sdof<'py>(
     let stiffness = StiffnessArg::extract(stiffness)?;
     // Copied: Python may write to its array while the GIL is released.
     let force_values = force.as_slice()?.to_vec();
-    let len = if record { n_out } else { 0 };
-    let k_len = if record_stiffness { len } else { 0 };
-    let arrays = [zeros(py, len)?, zeros(py, len)?, zeros(py, len)?, zeros(py, k_len)?];
+    let arrays = sdof_outputs(py, n_out, record, record_stiffness)?;
     // SAFETY: the arrays were just created here and no other code holds a reference to them.
     let [uo, vo, ao, ko] = unsafe {
         arrays

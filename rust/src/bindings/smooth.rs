@@ -1,11 +1,11 @@
 //! Bindings of the tabulated (potential-energy) mesh and of the integrator that follows it.
 
-use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
-use super::{detached, to_py_err, zeros};
-use crate::error::{try_zeros, GearError};
-use crate::force::Force;
+use super::dynamics::{force_from, sdof_outputs, stiffness_at_times, SdofResult};
+use super::{detached, to_py_err};
+use crate::error::GearError;
 use crate::mesh_stiffness::Timeline;
 use crate::newmark::sdof::{Damping, Sdof, SdofOutput, SdofState};
 use crate::newmark::{smooth, Grid, Scheme};
@@ -45,14 +45,7 @@ impl TabulatedMesh {
 
     /// k(t) at each time t >= 0 (s), N/m, as the integrator follows it.
     fn stiffness_at<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let times = t.as_slice()?.to_vec();
-        let mesh = self.0.clone();
-        let k = detached(py, move || {
-            let mut k = try_zeros(times.len())?;
-            mesh.stiffness_at(&times, &mut k)?;
-            Ok(k)
-        })?;
-        Ok(k.into_pyarray(py))
+        stiffness_at_times(py, &self.0, t)
     }
 
     /// Start time of segment j (s): segment 2n is cycle n's double contact, 2n + 1 its single.
@@ -65,14 +58,6 @@ impl TabulatedMesh {
         self.0.lowest_stiffness()
     }
 }
-
-type SdofResult<'py> = (
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray1<f64>>,
-    (u64, f64, f64),
-);
 
 /// integrate_sdof_smooth(mesh, mass, damping_constant, damping_proportional, force,
 ///                       force_interval, fs, substeps, n_out, step=0, u=0.0, v=0.0,
@@ -108,9 +93,7 @@ pub fn integrate_sdof_smooth<'py>(
     let mesh = mesh.get().0.clone();
     // Copied: Python may write to its array while the GIL is released.
     let force_values = force.as_slice()?.to_vec();
-    let len = if record { n_out } else { 0 };
-    let k_len = if record_stiffness { len } else { 0 };
-    let arrays = [zeros(py, len)?, zeros(py, len)?, zeros(py, len)?, zeros(py, k_len)?];
+    let arrays = sdof_outputs(py, n_out, record, record_stiffness)?;
     // SAFETY: the arrays were just created here and no other code holds a reference to them.
     let [uo, vo, ao, ko] = unsafe {
         arrays
@@ -120,20 +103,7 @@ pub fn integrate_sdof_smooth<'py>(
     let end = detached(py, move || {
         let scheme = Scheme::new(gamma, beta)?;
         let grid = Grid::new(fs, substeps)?;
-        let force = match force_interval {
-            Some(interval) => Force::Sampled {
-                interval,
-                first: force_first,
-                values: &force_values,
-            },
-            None if force_values.len() == 1 => Force::Constant(&force_values),
-            None => {
-                return Err(GearError::invalid(
-                    "force",
-                    "1 value for a constant load, or a force_interval",
-                ))
-            }
-        };
+        let force = force_from(&force_values, force_interval, force_first, 1)?;
         let system = Sdof {
             mass,
             damping: Damping::new(damping_constant, damping_proportional)?,
