@@ -1,5 +1,6 @@
 //! Criterion benchmark of the power cepstrum (mean removed, no window, log of the power
-//! spectrum, inverse real FFT) at 2^16, 2^20, 2^24 points and a large prime length. Plans are
+//! spectrum, inverse real FFT) at 2^16, 2^20, 2^24 points and a large prime length, on one
+//! thread and on two. Plans are
 //! built in the warm-up and the buffers allocated outside the timed loop; each iteration copies
 //! the signal into the work buffer, as the Python binding does. Throughput is in samples.
 //!
@@ -39,12 +40,15 @@ fn power_cepstrum(c: &mut Criterion) {
         let mut work = x.clone();
         let mut spectrum = vec![Complex64::new(0.0, 0.0); n / 2 + 1];
         group.throughput(Throughput::Elements(n as u64));
-        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, &n| {
-            b.iter(|| {
-                work.copy_from_slice(&x);
-                power_cepstrum_in_place(&mut work, n, &options, &mut spectrum).unwrap();
-            })
-        });
+        for threads in [1, 2] {
+            let id = BenchmarkId::new(format!("{threads} thread(s)"), n);
+            group.bench_with_input(id, &n, |b, &n| {
+                b.iter(|| {
+                    work.copy_from_slice(&x);
+                    power_cepstrum_in_place(&mut work, n, &options, &mut spectrum, threads).unwrap();
+                })
+            });
+        }
     }
     group.finish();
 }

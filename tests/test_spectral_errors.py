@@ -52,6 +52,8 @@ CASES = [
     (lambda: gearcore.power_cepstrum(X, floor=1.5), ValueError, "floor"),
     (lambda: gearcore.power_cepstrum(X, window="hann", fs=-2.0), ValueError, "fs"),
     (lambda: gearcore.power_cepstrum(np.full(8, 1e200), detrend=False), ValueError, "x"),  # S overflows
+    (lambda: gearcore.power_cepstrum(X, threads=0), ValueError, "threads"),
+    (lambda: gearcore.power_cepstrum(X, threads=1.5), TypeError, "threads"),
     (lambda: gearcore.real_cepstrum(np.zeros(16)), ValueError, "x"),
     (lambda: gearcore.real_cepstrum(X, n=0), ValueError, "n"),
     (lambda: gearcore.complex_cepstrum(with_inf()), ValueError, "x"),

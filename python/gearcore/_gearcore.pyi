@@ -96,7 +96,15 @@ def periodogram(
     x: _F64, fs: float, window: Optional[_F64], detrend: str, scaling: str, nfft: Optional[int]
 ) -> _F64: ...
 def power_cepstrum(
-    x: _F64, out: _F64, work: _C128, fs: float, window: Optional[_F64], detrend: str, scaling: str, floor: float
+    x: _F64,
+    out: _F64,
+    work: _C128,
+    fs: float,
+    window: Optional[_F64],
+    detrend: str,
+    scaling: str,
+    floor: float,
+    threads: int,
 ) -> None: ...
 def real_cepstrum(x: _F64, nfft: int, floor: float) -> _F64: ...
 def complex_cepstrum(x: _F64, nfft: int, floor: float) -> tuple[_F64, _I64]: ...

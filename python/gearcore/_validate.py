@@ -42,6 +42,16 @@ def integer(name: str, value: Any, minimum: int) -> int:
     return int(value)
 
 
+def count_or_cores(name: str, value: Any) -> int:
+    """An integer >= 1, or None for the number of cores this process may run on."""
+    if value is not None:
+        return integer(name, value, 1)
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
 def choice(name: str, value: Any, options: Iterable[str]) -> str:
     options = tuple(options)
     if value not in options:

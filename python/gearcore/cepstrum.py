@@ -54,6 +54,7 @@ def power_cepstrum(
     *,
     scaling: str = "density",
     floor: float = POWER_FLOOR,
+    threads: Optional[int] = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Power cepstrum, the paper's definition: inverse DFT of the natural log of the power
     spectrum.
@@ -75,6 +76,11 @@ def power_cepstrum(
         Normalisation of S; it only changes c[0], by the logarithm of the factor.
     floor : float
         Bins of S below ``floor * max(S)`` are raised to it; in (0, 1).
+    threads : int, optional
+        Threads for each signal: a signal of 2^15 samples or more whose length is divisible
+        by 4 has its transforms split in two halves that run at once (at most 2 threads are
+        used). The result is the same bit for bit. Default: 2 where the process may use two
+        cores or more.
 
     Returns
     -------
@@ -102,11 +108,12 @@ def power_cepstrum(
         raise ValueError(f"x: expected at least 2 samples with detrend={detrend!r}, got {signals.n}")
     weights = _signals.window(window, signals.n)
     floor = _signals.floor(floor)
+    threads = _validate.count_or_cores("threads", threads)
     # Allocated here, through numpy: huge pages for large arrays (their page faults are a large
     # share of the time at 2^24 points), and MemoryError if refused.
     values = np.empty(signals.data.shape)
     work = np.empty(signals.n // 2 + 1, dtype=np.complex128)
-    _gearcore.power_cepstrum(signals.data, values, work, fs, weights, trend, scaling, floor)
+    _gearcore.power_cepstrum(signals.data, values, work, fs, weights, trend, scaling, floor, threads)
     tau = np.arange(signals.n, dtype=np.float64)
     tau /= fs  # in place: one n-sized array, not two
     return tau, signals.restore(values)

@@ -194,15 +194,6 @@ class SweepResult:
         return pd.DataFrame(self.table())
 
 
-def _workers(workers: Optional[int]) -> int:
-    if workers is None:
-        try:
-            return len(os.sched_getaffinity(0))
-        except AttributeError:  # not on Linux
-            return os.cpu_count() or 1
-    return _validate.integer("workers", workers, 1)
-
-
 def sweep(
     cases: Sequence[Mapping[str, Any]],
     workers: Optional[int] = None,
@@ -265,7 +256,7 @@ def sweep(
         raise TypeError(f"spectrum: expected a gearcore.Welch, got {type(spectrum).__name__}")
     if client is not None and workers is not None:
         raise ValueError("workers: leave it unset with a Dask client (the cluster decides)")
-    n_workers = _workers(workers) if client is None else 0
+    n_workers = _validate.count_or_cores("workers", workers) if client is None else 0
     prepared = _prepare(cases, seed)
 
     store = SweepStore(out) if out is not None else None

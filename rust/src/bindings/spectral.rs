@@ -98,16 +98,17 @@ pub fn periodogram<'py>(
     Ok(out.into_pyarray(py))
 }
 
-/// power_cepstrum(x, out, work, fs, window, detrend, scaling, floor) -> None
+/// power_cepstrum(x, out, work, fs, window, detrend, scaling, floor, threads) -> None
 ///
 /// Power cepstra IDFT{ln S} of the rows of `x` (S the two-sided periodogram), written into
 /// `out` (the shape of `x`); `work` is a complex array of n // 2 + 1 bins. Both are allocated
 /// by the caller through numpy, whose allocator asks for transparent huge pages and reports a
-/// refused allocation as MemoryError.
+/// refused allocation as MemoryError. `threads` > 1 splits each long signal's transforms
+/// between two threads.
 ///
-/// >>> out = np.empty((1, 4)); power_cepstrum(np.array([[1.0, 0.0, 0.5, 0.0]]), out, np.empty(3, complex), 1.0, None, "none", "spectrum", 1e-16)
+/// >>> out = np.empty((1, 4)); power_cepstrum(np.array([[1.0, 0.0, 0.5, 0.0]]), out, np.empty(3, complex), 1.0, None, "none", "spectrum", 1e-16, 1)
 #[pyfunction]
-#[pyo3(signature = (x, out, work, fs, window, detrend, scaling, floor))]
+#[pyo3(signature = (x, out, work, fs, window, detrend, scaling, floor, threads))]
 #[allow(clippy::too_many_arguments)]
 pub fn power_cepstrum<'py>(
     py: Python<'py>,
@@ -119,6 +120,7 @@ pub fn power_cepstrum<'py>(
     detrend: &str,
     scaling: &str,
     floor: f64,
+    threads: usize,
 ) -> PyResult<()> {
     let n = x.shape()[1];
     if out.shape() != x.shape() {
@@ -143,7 +145,7 @@ pub fn power_cepstrum<'py>(
             scaling,
             floor,
         };
-        cepstrum::power_cepstrum_in_place(signals, n, &options, spectrum)
+        cepstrum::power_cepstrum_in_place(signals, n, &options, spectrum, threads)
     })
 }
 

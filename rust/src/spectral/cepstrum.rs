@@ -34,6 +34,7 @@
 use rustfft::num_complex::Complex64;
 
 use super::plans::{self, try_complex_zeros};
+use super::radix2_split::{self, LogRule};
 use super::{check_batch, check_window, prepare, scale_factor, Detrend, Scaling};
 use crate::error::{check_non_negative, check_positive, try_zeros, GearError, Result};
 
@@ -78,7 +79,7 @@ fn total(rows: usize, len: usize) -> Result<usize> {
 }
 
 /// The level below which a bin is floored, from the largest value of the bins considered.
-fn floor_level(peak: f64, floor: f64) -> Result<f64> {
+pub(crate) fn floor_level(peak: f64, floor: f64) -> Result<f64> {
     if !peak.is_finite() {
         return Err(GearError::invalid(
             "x",
@@ -94,13 +95,17 @@ fn floor_level(peak: f64, floor: f64) -> Result<f64> {
     Ok(peak * floor)
 }
 
+/// Signals at least this long run on two threads when asked: below it the threads' start
+/// costs more than they save.
+const PARALLEL_MIN: usize = 1 << 15;
+
 /// Power cepstra of `x.len() / n` signals of `n` samples: `rows * n` values, quefrency `j / fs`.
-pub fn power_cepstrum(x: &[f64], n: usize, options: &PowerCepstrumOptions) -> Result<Vec<f64>> {
+pub fn power_cepstrum(x: &[f64], n: usize, options: &PowerCepstrumOptions, threads: usize) -> Result<Vec<f64>> {
     check_batch(x, n, 1)?;
     let mut out = try_zeros(x.len())?;
     out.copy_from_slice(x);
     let mut spectrum = try_complex_zeros(n / 2 + 1)?;
-    power_cepstrum_in_place(&mut out, n, options, &mut spectrum)?;
+    power_cepstrum_in_place(&mut out, n, options, &mut spectrum, threads)?;
     Ok(out)
 }
 
@@ -108,11 +113,15 @@ pub fn power_cepstrum(x: &[f64], n: usize, options: &PowerCepstrumOptions) -> Re
 /// caller chooses the memory (the Python binding takes both from numpy, whose allocator asks
 /// for transparent huge pages; at 2^24 points the page faults of fresh 4 KiB pages cost a
 /// quarter of the transforms' time).
+///
+/// `threads` > 1 runs each signal of a length divisible by 4 (and of at least 2^15 samples)
+/// on two threads ([`radix2_split`]); the result is the same bit for bit.
 pub fn power_cepstrum_in_place(
     x: &mut [f64],
     n: usize,
     options: &PowerCepstrumOptions,
     spectrum: &mut [Complex64],
+    threads: usize,
 ) -> Result<()> {
     // With the mean removed the DC bin takes its neighbour's value, so there must be one.
     let min_len = if options.detrend == Detrend::None { 1 } else { 2 };
@@ -120,28 +129,49 @@ pub fn power_cepstrum_in_place(
     check_positive("fs", options.fs)?;
     check_window(options.window, n)?;
     check_floor(options.floor)?;
+    if threads == 0 {
+        return Err(GearError::invalid("threads", "at least 1 thread, got 0"));
+    }
     if spectrum.len() != n / 2 + 1 {
         return Err(GearError::invalid(
             "spectrum",
             format!("a work buffer of {} bins, got {}", n / 2 + 1, spectrum.len()),
         ));
     }
-    let ln_scale = scale_factor(options.scaling, options.window, n, options.fs)?.ln();
+    let rule = LogRule {
+        ln_scale: scale_factor(options.scaling, options.window, n, options.fs)?.ln(),
+        skip_dc: options.detrend != Detrend::None,
+        floor: options.floor,
+    };
+    if n % 4 == 0 {
+        let (forward, inverse) = (plans::forward(n / 4)?, plans::inverse(n / 4)?);
+        let twiddles = plans::twiddles(n)?;
+        let split = radix2_split::Plans {
+            forward: forward.as_ref(),
+            inverse: inverse.as_ref(),
+            twiddles: twiddles.as_ref(),
+        };
+        let parallel = threads > 1 && n >= PARALLEL_MIN;
+        for row in x.chunks_exact_mut(n) {
+            prepare(row, options.detrend, options.window);
+            radix2_split::power_cepstrum_row(row, spectrum, &split, &rule, parallel)?;
+        }
+        return Ok(());
+    }
     let forward = plans::real_forward(n)?;
     let inverse = plans::real_inverse(n)?;
     let mut scratch = Vec::new();
-    let skip_dc = options.detrend != Detrend::None;
     let norm = 1.0 / n as f64;
     for row in x.chunks_exact_mut(n) {
         prepare(row, options.detrend, options.window);
         plans::rfft(forward.as_ref(), row, spectrum, &mut scratch)?;
-        let first = usize::from(skip_dc);
+        let first = usize::from(rule.skip_dc);
         let peak = spectrum[first..].iter().map(|z| z.norm_sqr()).fold(0.0, f64::max);
-        let level = floor_level(peak, options.floor)?;
+        let level = floor_level(peak, rule.floor)?;
         for z in spectrum.iter_mut() {
-            *z = Complex64::new(z.norm_sqr().max(level).ln() + ln_scale, 0.0);
+            *z = Complex64::new(z.norm_sqr().max(level).ln() + rule.ln_scale, 0.0);
         }
-        if skip_dc {
+        if rule.skip_dc {
             spectrum[0] = spectrum[1];
         }
         plans::irfft(inverse.as_ref(), spectrum, row, &mut scratch)?;

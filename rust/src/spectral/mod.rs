@@ -20,6 +20,7 @@
 
 pub mod cepstrum;
 pub mod plans;
+pub mod radix2_split;
 pub mod spectrum;
 pub mod zoom;
 

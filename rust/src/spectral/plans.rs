@@ -16,6 +16,7 @@ use realfft::{ComplexToReal, ComplexToRealEven, ComplexToRealOdd, RealToComplex,
 use rustfft::num_complex::Complex64;
 use rustfft::{Fft, FftPlanner};
 
+use super::radix2_split::Twiddles;
 use crate::error::{GearError, Result};
 
 /// Plans kept per kind; a batch of analyses of one record uses one or two lengths.
@@ -52,6 +53,7 @@ static REAL_FORWARD: Cache<dyn RealToComplex<f64>> = OnceLock::new();
 static REAL_INVERSE: Cache<dyn ComplexToReal<f64>> = OnceLock::new();
 static FORWARD: Cache<dyn Fft<f64>> = OnceLock::new();
 static INVERSE: Cache<dyn Fft<f64>> = OnceLock::new();
+static TWIDDLES: Cache<Twiddles> = OnceLock::new();
 
 fn lookup<T: ?Sized>(cache: &'static Cache<T>, len: usize, build: impl FnOnce() -> Arc<T>) -> Result<Arc<T>> {
     if len == 0 {
@@ -96,6 +98,11 @@ pub fn forward(len: usize) -> Result<Arc<dyn Fft<f64>>> {
 /// Complex inverse transform of `len` points (unnormalised).
 pub fn inverse(len: usize) -> Result<Arc<dyn Fft<f64>>> {
     lookup(&INVERSE, len, || FftPlanner::new().plan_fft_inverse(len))
+}
+
+/// The twiddle factors of the radix-2 step of a transform of `len` points.
+pub fn twiddles(len: usize) -> Result<Arc<Twiddles>> {
+    lookup(&TWIDDLES, len, || Arc::new(Twiddles::new(len)))
 }
 
 /// realfft only fails on buffer lengths, which the callers size from the plan: reaching this

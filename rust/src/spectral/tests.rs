@@ -119,6 +119,29 @@ fn linear_detrend_removes_a_line_exactly() {
     assert!(max_abs(&s) < 1e-24, "{}", max_abs(&s));
 }
 
+/// The power cepstrum by an O(n^2) DFT, as MODEL.md section 5 defines it.
+fn naive_power_cepstrum(x: &[f64], options: &PowerCepstrumOptions) -> Vec<f64> {
+    let n = x.len();
+    let skip_dc = options.detrend == Detrend::Constant;
+    let mean = if skip_dc { x.iter().sum::<f64>() / n as f64 } else { 0.0 };
+    let centred: Vec<f64> = x.iter().map(|v| v - mean).collect();
+    let spectrum = naive_dft(&real(&centred), -1.0);
+    let factor = match options.scaling {
+        Scaling::Density => 1.0 / (options.fs * n as f64),
+        Scaling::Spectrum => 1.0 / (n as f64 * n as f64),
+    };
+    let first = usize::from(skip_dc);
+    let peak = spectrum[first..].iter().map(|z| z.norm_sqr()).fold(0.0, f64::max);
+    let mut log: Vec<Complex64> = spectrum
+        .iter()
+        .map(|z| Complex64::new((z.norm_sqr().max(peak * options.floor) * factor).ln(), 0.0))
+        .collect();
+    if skip_dc {
+        log[0] = log[1];
+    }
+    naive_dft(&log, 1.0).iter().map(|z| z.re / n as f64).collect()
+}
+
 #[test]
 fn power_cepstrum_matches_a_naive_dft_and_excludes_dc() {
     let mut rng = Rng(42);
@@ -131,18 +154,79 @@ fn power_cepstrum_matches_a_naive_dft_and_excludes_dc() {
             scaling: Scaling::Density,
             floor: POWER_FLOOR,
         };
-        let got = cepstrum::power_cepstrum(&x, n, &options).unwrap();
-        let mean = x.iter().sum::<f64>() / n as f64;
-        let centred: Vec<f64> = x.iter().map(|v| v - mean).collect();
-        let spectrum = naive_dft(&real(&centred), -1.0);
-        let mut log: Vec<Complex64> = spectrum
-            .iter()
-            .map(|z| Complex64::new((z.norm_sqr() / (2.0 * n as f64)).ln(), 0.0))
-            .collect();
-        log[0] = log[1];
-        let want: Vec<f64> = naive_dft(&log, 1.0).iter().map(|z| z.re / n as f64).collect();
-        close(&got, &want, 1e-11);
+        let got = cepstrum::power_cepstrum(&x, n, &options, 1).unwrap();
+        close(&got, &naive_power_cepstrum(&x, &options), 1e-11);
+        // Lengths divisible by 4 take the radix-2 split; no detrend keeps the DC bin.
+        let options = PowerCepstrumOptions {
+            detrend: Detrend::None,
+            scaling: Scaling::Spectrum,
+            floor: 1e-3,
+            ..options
+        };
+        let got = cepstrum::power_cepstrum(&x, n, &options, 1).unwrap();
+        close(&got, &naive_power_cepstrum(&x, &options), 1e-11);
     }
+}
+
+#[test]
+fn the_split_cepstrum_on_two_threads_matches_a_naive_dft_and_one_thread() {
+    // Below the length at which the public function starts threads, so the split itself is
+    // called; m = 1023 is odd, so the butterfly's halves differ in length.
+    use super::radix2_split::{power_cepstrum_row, LogRule, Plans, Twiddles};
+    let mut rng = Rng(7);
+    for n in [4 * 1023, 4096] {
+        let x = rng.signal(n);
+        let options = PowerCepstrumOptions {
+            fs: 1.0,
+            window: None,
+            detrend: Detrend::Constant,
+            scaling: Scaling::Spectrum,
+            floor: POWER_FLOOR,
+        };
+        let want = naive_power_cepstrum(&x, &options);
+        let (forward, inverse) = (plans::forward(n / 4).unwrap(), plans::inverse(n / 4).unwrap());
+        let twiddles = Twiddles::new(n);
+        let split = Plans {
+            forward: forward.as_ref(),
+            inverse: inverse.as_ref(),
+            twiddles: &twiddles,
+        };
+        let rule = LogRule {
+            ln_scale: -2.0 * (n as f64).ln(),
+            skip_dc: true,
+            floor: POWER_FLOOR,
+        };
+        let mean = x.iter().sum::<f64>() / n as f64;
+        let run = |parallel: bool| {
+            let mut row: Vec<f64> = x.iter().map(|v| v - mean).collect();
+            let mut work = vec![Complex64::new(0.0, 0.0); n / 2 + 1];
+            power_cepstrum_row(&mut row, &mut work, &split, &rule, parallel).unwrap();
+            row
+        };
+        let (one, two) = (run(false), run(true));
+        close(&two, &want, 1e-12);
+        assert_eq!(one, two, "n = {n}: one thread and two differ");
+    }
+}
+
+#[test]
+fn long_power_cepstra_are_the_same_on_one_thread_and_two() {
+    let mut rng = Rng(3);
+    let n = 1 << 16;
+    let x = rng.signal(3 * n);
+    let options = PowerCepstrumOptions {
+        fs: 1.0,
+        window: None,
+        detrend: Detrend::Linear,
+        scaling: Scaling::Density,
+        floor: POWER_FLOOR,
+    };
+    let one = cepstrum::power_cepstrum(&x, n, &options, 1).unwrap();
+    let two = cepstrum::power_cepstrum(&x, n, &options, 2).unwrap();
+    assert_eq!(one, two);
+    // Each row is the cepstrum of its own signal.
+    let second = cepstrum::power_cepstrum(&x[n..2 * n], n, &options, 2).unwrap();
+    assert_eq!(&two[n..2 * n], &second[..]);
 }
 
 #[test]
@@ -168,7 +252,7 @@ fn single_echo_has_the_closed_form_cepstra() {
         scaling: Scaling::Spectrum,
         floor: POWER_FLOOR,
     };
-    let power = cepstrum::power_cepstrum(&x, n, &options).unwrap();
+    let power = cepstrum::power_cepstrum(&x, n, &options, 1).unwrap();
     let rceps = cepstrum::real_cepstrum(&x, n, n, AMPLITUDE_FLOOR).unwrap();
     let (cceps, nd) = cepstrum::complex_cepstrum(&x, n, n, AMPLITUDE_FLOOR).unwrap();
     assert_eq!(nd, vec![0]);
@@ -358,16 +442,21 @@ fn bad_input_is_an_error_naming_the_parameter() {
         scaling: Scaling::Density,
         floor: POWER_FLOOR,
     };
-    assert_eq!(name(cepstrum::power_cepstrum(&[4.0; 16], 16, &c)), "x");
-    assert_eq!(name(cepstrum::power_cepstrum(&[4.0], 1, &c)), "x");
-    assert_eq!(name(cepstrum::power_cepstrum(&[1.0, f64::INFINITY], 2, &c)), "x");
+    assert_eq!(name(cepstrum::power_cepstrum(&[4.0; 16], 16, &c, 1)), "x");
+    assert_eq!(name(cepstrum::power_cepstrum(&[4.0], 1, &c, 1)), "x");
+    assert_eq!(name(cepstrum::power_cepstrum(&[1.0, f64::INFINITY], 2, &c, 1)), "x");
     assert_eq!(
         name(cepstrum::power_cepstrum(
             &[1.0, 2.0],
             2,
-            &PowerCepstrumOptions { floor: 0.0, ..c }
+            &PowerCepstrumOptions { floor: 0.0, ..c },
+            1
         )),
         "floor"
+    );
+    assert_eq!(
+        name(cepstrum::power_cepstrum(&[1.0, 2.0, 3.0, 5.0], 4, &c, 0)),
+        "threads"
     );
     assert_eq!(name(cepstrum::real_cepstrum(&[0.0; 8], 8, 8, AMPLITUDE_FLOOR)), "x");
     assert_eq!(name(cepstrum::inverse_complex_cepstrum(&[1.0; 4], 4, &[0, 0])), "nd");
