@@ -122,10 +122,10 @@ def test_power_cepstrum_is_the_fft_formula_with_the_dc_bin_excluded(rng):
     assert np.ptp(shift, axis=1).max() < 1e-12 and np.abs(shift).min() > 1e-4
 
 
-@pytest.mark.parametrize("n", [2**16, 2**16 + 4, 3 * 2**15 + 2, 2**17 + 1])
+@pytest.mark.parametrize("n", [2**17, 2**17 + 4, 3 * 2**16 + 2, 2**17 + 1])
 def test_long_power_cepstra_on_one_thread_and_two_are_scipys(rng, n):
-    # Lengths divisible by 4 split their transforms between two threads (2^16 + 4: a quarter
-    # of 16385 = 5 29 113 points); the others take one real transform.
+    # Lengths divisible by 4 split their transforms between two threads (2^17 + 4: quarters
+    # of 32769 = 3^2 11 331 points); the others take one real transform.
     x = rng.normal(size=(2, n)) + 1.0
     centred = x - x.mean(axis=-1, keepdims=True)
     log_s = np.log(np.abs(sfft.rfft(centred)) ** 2 / n**2)

@@ -77,7 +77,7 @@ def power_cepstrum(
     floor : float
         Bins of S below ``floor * max(S)`` are raised to it; in (0, 1).
     threads : int, optional
-        Threads for each signal: a signal of 2^15 samples or more whose length is divisible
+        Threads for each signal: a signal of 2^17 samples or more whose length is divisible
         by 4 has its transforms split in two halves that run at once (at most 2 threads are
         used). The result is the same bit for bit. Default: 2 where the process may use two
         cores or more.

@@ -97,7 +97,7 @@ pub(crate) fn floor_level(peak: f64, floor: f64) -> Result<f64> {
 
 /// Signals at least this long run on two threads when asked: below it the threads' start
 /// costs more than they save.
-const PARALLEL_MIN: usize = 1 << 15;
+const PARALLEL_MIN: usize = 1 << 17;
 
 /// Power cepstra of `x.len() / n` signals of `n` samples: `rows * n` values, quefrency `j / fs`.
 pub fn power_cepstrum(x: &[f64], n: usize, options: &PowerCepstrumOptions, threads: usize) -> Result<Vec<f64>> {
@@ -114,7 +114,7 @@ pub fn power_cepstrum(x: &[f64], n: usize, options: &PowerCepstrumOptions, threa
 /// for transparent huge pages; at 2^24 points the page faults of fresh 4 KiB pages cost a
 /// quarter of the transforms' time).
 ///
-/// `threads` > 1 runs each signal of a length divisible by 4 (and of at least 2^15 samples)
+/// `threads` > 1 runs each signal of a length divisible by 4 (and of at least 2^17 samples)
 /// on two threads ([`radix2_split`]); the result is the same bit for bit.
 pub fn power_cepstrum_in_place(
     x: &mut [f64],

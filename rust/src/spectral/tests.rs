@@ -212,7 +212,7 @@ fn the_split_cepstrum_on_two_threads_matches_a_naive_dft_and_one_thread() {
 #[test]
 fn long_power_cepstra_are_the_same_on_one_thread_and_two() {
     let mut rng = Rng(3);
-    let n = 1 << 16;
+    let n = 1 << 17;
     let x = rng.signal(3 * n);
     let options = PowerCepstrumOptions {
         fs: 1.0,
