@@ -6,7 +6,7 @@ use numpy::{
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
-use super::{detached, to_py_err, zeros, FreshOutput};
+use super::{detached, output_array, to_py_err, FreshOutput};
 use crate::error::{try_zeros, GearError};
 use crate::force::Force;
 use crate::mesh_stiffness::{self as ms, Timeline};
@@ -149,7 +149,12 @@ pub(super) fn sdof_outputs<'py>(
 ) -> PyResult<[Bound<'py, PyArray1<f64>>; 4]> {
     let len = if record { n_out } else { 0 };
     let k_len = if record_stiffness { len } else { 0 };
-    Ok([zeros(py, len)?, zeros(py, len)?, zeros(py, len)?, zeros(py, k_len)?])
+    Ok([
+        output_array(py, len)?,
+        output_array(py, len)?,
+        output_array(py, len)?,
+        output_array(py, k_len)?,
+    ])
 }
 
 /// k(t) of a timeline at each time t >= 0 (s), N/m, with the GIL released.
@@ -371,8 +376,12 @@ pub(super) fn ndof_outputs<'py>(
     record_stiffness: bool,
 ) -> PyResult<(NdofStates<'py>, Bound<'py, PyArray1<f64>>)> {
     let rows = if record { n_out } else { 0 };
-    let states = [zeros(py, [rows, n])?, zeros(py, [rows, n])?, zeros(py, [rows, n])?];
-    Ok((states, zeros(py, if record_stiffness { rows } else { 0 })?))
+    let states = [
+        output_array(py, [rows, n])?,
+        output_array(py, [rows, n])?,
+        output_array(py, [rows, n])?,
+    ];
+    Ok((states, output_array(py, if record_stiffness { rows } else { 0 })?))
 }
 
 pub(super) type NdofResult<'py> = (

@@ -44,18 +44,25 @@ pub(crate) fn detached<T: Send>(py: Python<'_>, work: impl FnOnce() -> Result<T,
         .map_err(to_py_err)
 }
 
-/// A zero-filled float64 array allocated by numpy, or numpy's MemoryError. Kernels write their
-/// output straight into it: numpy asks the kernel for huge pages on large arrays, which makes
-/// writing fresh output memory about twice as fast as into 4 KiB pages.
-pub(crate) fn zeros<'py, I: IntoDimension>(py: Python<'py>, dims: I) -> PyResult<Bound<'py, PyArray<f64, I::Dim>>>
+/// An uninitialised float64 array allocated by numpy (`numpy.empty`), or numpy's MemoryError,
+/// for a kernel's output. Kernels write it straight: numpy asks the kernel for huge pages on
+/// large arrays, which makes writing fresh output memory about twice as fast as into 4 KiB
+/// pages, and memory that the allocator recycles is not zeroed first (zeroing took a quarter
+/// of a 10^6-step run). Every caller's kernel writes every element before the array is
+/// returned (tests/test_outputs_written.py); after an error the array is dropped unread.
+pub(crate) fn output_array<'py, I: IntoDimension>(
+    py: Python<'py>,
+    dims: I,
+) -> PyResult<Bound<'py, PyArray<f64, I::Dim>>>
 where
     I::Dim: ToNpyDims,
 {
     let mut dims = dims.into_dimension();
-    // SAFETY: the arguments are those of `PyArray::zeros`, whose only failure, a null
-    // pointer, becomes the Python error that numpy set.
+    // SAFETY: the arguments are those of `PyArray::new`, whose only failure, a null pointer,
+    // becomes the Python error that numpy set. The memory holds whatever bytes numpy's
+    // allocator left there, each eight a valid f64, and the kernels only write it.
     unsafe {
-        let ptr = PY_ARRAY_API.PyArray_Zeros(
+        let ptr = PY_ARRAY_API.PyArray_Empty(
             py,
             dims.ndim_cint(),
             dims.as_dims_ptr(),
