@@ -152,9 +152,16 @@ pub fn power_cepstrum_in_place(
             twiddles: twiddles.as_ref(),
         };
         let parallel = threads > 1 && n >= PARALLEL_MIN;
+        // The mean alone is removed in the split's first pass rather than in a pass of its own.
+        let mean_only = options.detrend == Detrend::Constant && options.window.is_none();
         for row in x.chunks_exact_mut(n) {
-            prepare(row, options.detrend, options.window);
-            radix2_split::power_cepstrum_row(row, spectrum, &split, &rule, parallel)?;
+            let offset = if mean_only {
+                row.iter().sum::<f64>() / n as f64
+            } else {
+                prepare(row, options.detrend, options.window);
+                0.0
+            };
+            radix2_split::power_cepstrum_row(row, offset, spectrum, &split, &rule, parallel)?;
         }
         return Ok(());
     }

@@ -108,10 +108,12 @@ fn as_reals(values: &mut [Complex64]) -> &mut [f64] {
 }
 
 /// The power cepstrum `c = IDFT{ln S}` of one prepared (detrended, windowed) signal `row` of
-/// `n = 4m` samples, in place; `work` holds at least `n / 2 + 1` bins. `parallel` runs the
-/// two halves of every pass on two threads.
+/// `n = 4m` samples less `offset` (the mean, when only that is removed), in place; `work`
+/// holds at least `n / 2 + 1` bins. `parallel` runs the two halves of every pass on two
+/// threads.
 pub(crate) fn power_cepstrum_row(
     row: &mut [f64],
+    offset: f64,
     work: &mut [Complex64],
     plans: &Plans,
     rule: &LogRule,
@@ -130,11 +132,17 @@ pub(crate) fn power_cepstrum_row(
     let tw = plans.twiddles;
     let z = as_complex(row); // 2m values
 
-    // The signal's even and odd complex samples, then their transforms E and O, in z.
+    // The signal's even and odd complex samples, less the offset, then their transforms E and
+    // O, in z.
     {
         let (even, odd) = work[..2 * m].split_at_mut(m);
         let samples: &[Complex64] = z;
-        both(parallel, || gather(samples, 0, even), || gather(samples, 1, odd));
+        let shift = Complex64::new(offset, offset);
+        both(
+            parallel,
+            || gather(samples, 0, shift, even),
+            || gather(samples, 1, shift, odd),
+        );
         let (e, o) = z.split_at_mut(m);
         let forward = plans.forward;
         both(parallel, || transform(forward, even, e), || transform(forward, odd, o));
@@ -187,10 +195,10 @@ pub(crate) fn power_cepstrum_row(
     Ok(())
 }
 
-/// `out[r] = samples[2 r + parity]`.
-fn gather(samples: &[Complex64], parity: usize, out: &mut [Complex64]) {
+/// `out[r] = samples[2 r + parity] - shift`.
+fn gather(samples: &[Complex64], parity: usize, shift: Complex64, out: &mut [Complex64]) {
     for (v, pair) in out.iter_mut().zip(samples.chunks_exact(2)) {
-        *v = pair[parity];
+        *v = pair[parity] - shift;
     }
 }
 

@@ -198,9 +198,9 @@ fn the_split_cepstrum_on_two_threads_matches_a_naive_dft_and_one_thread() {
         };
         let mean = x.iter().sum::<f64>() / n as f64;
         let run = |parallel: bool| {
-            let mut row: Vec<f64> = x.iter().map(|v| v - mean).collect();
+            let mut row = x.clone();
             let mut work = vec![Complex64::new(0.0, 0.0); n / 2 + 1];
-            power_cepstrum_row(&mut row, &mut work, &split, &rule, parallel).unwrap();
+            power_cepstrum_row(&mut row, mean, &mut work, &split, &rule, parallel).unwrap();
             row
         };
         let (one, two) = (run(false), run(true));
