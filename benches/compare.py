@@ -101,6 +101,7 @@ def cepstrum_cases(quick: bool) -> list[tuple[str, int, dict[str, Optional[Calla
         x = rng.normal(size=n)
         cases.append(("power cepstrum", n, {
             "gearcore": lambda x=x: gearcore.power_cepstrum(x, scaling="spectrum"),
+            "gearcore 1 thread": lambda x=x: gearcore.power_cepstrum(x, scaling="spectrum", threads=1),
             "numpy.fft": lambda x=x: composition(np.fft, x),
             "scipy.fft workers=1": lambda x=x: composition(sfft, x, workers=1),
             f"scipy.fft workers={os.cpu_count()}": lambda x=x: composition(sfft, x, workers=-1),

@@ -21,6 +21,7 @@ def composition(fft, x, **workers):
 
 IMPLEMENTATIONS = {
     "gearcore": lambda x: gearcore.power_cepstrum(x, scaling="spectrum")[1],
+    "gearcore 1 thread": lambda x: gearcore.power_cepstrum(x, scaling="spectrum", threads=1)[1],
     "numpy.fft": lambda x: composition(np.fft, x),
     "scipy.fft workers=1": lambda x: composition(sfft, x, workers=1),
     f"scipy.fft workers={os.cpu_count()}": lambda x: composition(sfft, x, workers=-1),
