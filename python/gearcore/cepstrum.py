@@ -110,13 +110,23 @@ def power_cepstrum(
     floor = _signals.floor(floor)
     threads = _validate.count_or_cores("threads", threads)
     # Allocated here, through numpy: huge pages for large arrays (their page faults are a large
-    # share of the time at 2^24 points), and MemoryError if refused.
+    # share of the time at 2^24 points), and MemoryError if refused. The quefrency axis's memory
+    # is the kernel's work space (n // 2 + 1 bins, n + 2 floats) before it holds the axis: one
+    # fresh n-sized array fewer, in time (about 1 ms of page faults at 2^20) and in peak memory.
     values = np.empty(signals.data.shape)
-    work = np.empty(signals.n // 2 + 1, dtype=np.complex128)
-    _gearcore.power_cepstrum(signals.data, values, work, fs, weights, trend, scaling, floor, threads)
-    tau = np.arange(signals.n, dtype=np.float64)
-    tau /= fs  # in place: one n-sized array, not two
+    space = np.empty(2 * (signals.n // 2 + 1))
+    _gearcore.power_cepstrum(signals.data, values, space.view(np.complex128), fs, weights, trend, scaling, floor, threads)
+    tau = space[: signals.n]
+    _fill_quefrencies(tau, fs)
     return tau, signals.restore(values)
+
+
+def _fill_quefrencies(tau: np.ndarray, fs: float) -> None:
+    """``tau[j] = j / fs``, as ``np.arange(n) / fs`` computes it, through a small temporary."""
+    block = 1 << 16
+    for start in range(0, len(tau), block):
+        stop = min(start + block, len(tau))
+        np.divide(np.arange(start, stop, dtype=np.float64), fs, out=tau[start:stop])
 
 
 def real_cepstrum(x: Any, n: Optional[int] = None, axis: int = -1, *, floor: float = AMPLITUDE_FLOOR) -> np.ndarray:
