@@ -34,7 +34,7 @@
 use rustfft::num_complex::Complex64;
 
 use super::plans::{self, try_complex_zeros};
-use super::radix2_split::{self, LogRule};
+use super::radix2_split;
 use super::{check_batch, check_window, prepare, scale_factor, Detrend, Scaling};
 use crate::error::{check_non_negative, check_positive, try_zeros, GearError, Result};
 
@@ -76,6 +76,26 @@ fn check_floor(floor: f64) -> Result<()> {
 
 fn total(rows: usize, len: usize) -> Result<usize> {
     rows.checked_mul(len).ok_or(GearError::OutOfMemory { bytes: u128::MAX })
+}
+
+/// How a power cepstrum's log spectrum is made from the power spectrum `S_k = |X_k|^2`, on
+/// either path (one real transform, or [`radix2_split`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LogRule {
+    /// `ln` of the scaling factor of S (density or spectrum), added to every bin.
+    pub ln_scale: f64,
+    /// The DC bin takes its neighbour's value and is left out of the peak (mean removed).
+    pub skip_dc: bool,
+    /// The floor as a fraction of the peak of S.
+    pub floor: f64,
+}
+
+impl LogRule {
+    /// The log spectrum at a bin of power `s`, `level` being the floor from [`floor_level`].
+    #[inline]
+    pub(crate) fn log(&self, s: f64, level: f64) -> f64 {
+        s.max(level).ln() + self.ln_scale
+    }
 }
 
 /// The level below which a bin is floored, from the largest value of the bins considered.
@@ -176,7 +196,7 @@ pub fn power_cepstrum_in_place(
         let peak = spectrum[first..].iter().map(|z| z.norm_sqr()).fold(0.0, f64::max);
         let level = floor_level(peak, rule.floor)?;
         for z in spectrum.iter_mut() {
-            *z = Complex64::new(z.norm_sqr().max(level).ln() + rule.ln_scale, 0.0);
+            *z = Complex64::new(rule.log(z.norm_sqr(), level), 0.0);
         }
         if rule.skip_dc {
             spectrum[0] = spectrum[1];

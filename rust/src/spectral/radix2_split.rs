@@ -29,6 +29,7 @@ use std::f64::consts::TAU;
 use rustfft::num_complex::Complex64;
 use rustfft::Fft;
 
+use super::cepstrum::{floor_level, LogRule};
 use crate::error::{GearError, Result};
 
 /// `w^k = exp(-2 pi i k / n)` for `0 <= k <= n / 2`, as the product of two short tables
@@ -60,17 +61,6 @@ impl Twiddles {
     fn at(&self, k: usize) -> Complex64 {
         self.coarse[k >> self.bits] * self.fine[k & ((1 << self.bits) - 1)]
     }
-}
-
-/// How the log spectrum is made from the power spectrum `S_k = |X_k|^2`.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct LogRule {
-    /// `ln` of the scaling factor of S (density or spectrum), added to every bin.
-    pub ln_scale: f64,
-    /// The DC bin takes its neighbour's value and is left out of the peak (mean removed).
-    pub skip_dc: bool,
-    /// The floor as a fraction of the peak of S.
-    pub floor: f64,
 }
 
 /// The plans and twiddles of one length `n = 4m`.
@@ -159,8 +149,8 @@ pub(crate) fn power_cepstrum_row(
         || power_spectrum(0, e, o, tw, rule.skip_dc, s_even),
         || power_spectrum(1, e, o, tw, rule.skip_dc, s_odd),
     );
-    let level = super::cepstrum::floor_level(peak_even.max(peak_odd), rule.floor)?;
-    let dc = rule.skip_dc.then(|| log_spectrum(s_odd[0], level, rule.ln_scale));
+    let level = floor_level(peak_even.max(peak_odd), rule.floor)?;
+    let dc = rule.skip_dc.then(|| rule.log(s_odd[0], level));
 
     // L in place of S, then Z'_k into z: even k in z[..m], odd k in z[m..]; then their
     // inverse transforms E' and O' into work, whose L is no longer needed.
@@ -169,8 +159,8 @@ pub(crate) fn power_cepstrum_row(
         let (ze, zo) = z.split_at_mut(m);
         both(
             parallel,
-            || inverse_input(0, s_even, level, rule.ln_scale, dc, norm, tw, ze),
-            || inverse_input(1, s_odd, level, rule.ln_scale, None, norm, tw, zo),
+            || inverse_input(0, s_even, rule, level, dc, norm, tw, ze),
+            || inverse_input(1, s_odd, rule, level, None, norm, tw, zo),
         );
         let (even, odd) = work[..2 * m].split_at_mut(m);
         let inverse = plans.inverse;
@@ -252,25 +242,20 @@ fn power_spectrum(parity: usize, e: &[Complex64], o: &[Complex64], tw: &Twiddles
     peak
 }
 
-#[inline]
-fn log_spectrum(s: f64, level: f64, ln_scale: f64) -> f64 {
-    s.max(level).ln() + ln_scale
-}
-
 /// The log spectrum of one parity in place of `s` (its DC bin replaced by `dc` if given), then
 /// `norm Z'_k` for those k into `out[k / 2]`.
 #[allow(clippy::too_many_arguments)]
 fn inverse_input(
     parity: usize,
     s: &mut [f64],
+    rule: &LogRule,
     level: f64,
-    ln_scale: f64,
     dc: Option<f64>,
     norm: f64,
     tw: &Twiddles,
     out: &mut [Complex64],
 ) {
-    s.iter_mut().for_each(|v| *v = log_spectrum(*v, level, ln_scale));
+    s.iter_mut().for_each(|v| *v = rule.log(*v, level));
     if let Some(dc) = dc {
         s[0] = dc;
     }

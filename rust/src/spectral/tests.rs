@@ -172,7 +172,8 @@ fn power_cepstrum_matches_a_naive_dft_and_excludes_dc() {
 fn the_split_cepstrum_on_two_threads_matches_a_naive_dft_and_one_thread() {
     // Below the length at which the public function starts threads, so the split itself is
     // called; m = 1023 is odd, so the butterfly's halves differ in length.
-    use super::radix2_split::{power_cepstrum_row, LogRule, Plans, Twiddles};
+    use super::cepstrum::LogRule;
+    use super::radix2_split::{power_cepstrum_row, Plans, Twiddles};
     let mut rng = Rng(7);
     for n in [4 * 1023, 4096] {
         let x = rng.signal(n);
