@@ -7,21 +7,16 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use gearcore::force::Force;
 use gearcore::mesh_stiffness::{ConstantStiffness, RectangularMesh};
-use gearcore::newmark::ndof::{self, MeshCoupling, Ndof, NdofOutput, NdofState};
+use gearcore::newmark::ndof::{self, Ndof, NdofOutput, NdofState};
 use gearcore::newmark::sdof::{self, Damping, Sdof, SdofOutput, SdofState};
 use gearcore::newmark::{Grid, Scheme};
 
-const TE: f64 = 60.0 / (22.0 * 550.0);
-const M_E: f64 = 0.10745;
-const F: f64 = 967.0;
-const FS: f64 = 2e6; // internal = output rate: every step kept
+mod paper_case;
+use paper_case::{mu, Torsional, F, FS, M_E, TE};
+
 /// The rate of the Python comparison (benches/compare.py): about 100 steps per mesh period, so
 /// the short steps at the two breakpoints of each period weigh in.
 const FS_SAMPLED: f64 = 2e4;
-
-fn mu() -> f64 {
-    2.0 * 0.05 * (M_E / 4.98e7f64).sqrt()
-}
 
 fn meshes() -> [(&'static str, RectangularMesh); 2] {
     let mut pinion = vec![1.0; 22];
@@ -92,20 +87,8 @@ fn ndof_run<T: gearcore::mesh_stiffness::Timeline>(
 fn torsional(c: &mut Criterion) {
     let mut group = c.benchmark_group("torsional_2dof");
     group.sample_size(10);
-    let (r1, r2) = (0.020673, 0.041346);
-    let (j1, j2) = (5.7403e-5, 9.1845e-4);
-    let (mass, zeros, direction, force) = ([j1, 0.0, 0.0, j2], [0.0; 4], [r1, r2], [20.0, 20.0 * r2 / r1]);
-    let system = Ndof {
-        n: 2,
-        mass: &mass,
-        damping: &zeros,
-        stiffness: &zeros,
-        mesh: Some(MeshCoupling {
-            direction: &direction,
-            damping: Damping::new(0.0, mu()).unwrap(),
-        }),
-        force: Force::Constant(&force),
-    };
+    let model = Torsional::new();
+    let system = model.system();
     let [(_, mesh), _] = meshes();
     let n = 1_000_000;
     let mut buffers = [vec![1.0; 2 * n], vec![1.0; 2 * n], vec![1.0; 2 * n]];

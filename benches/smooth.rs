@@ -6,15 +6,13 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use gearcore::force::Force;
 use gearcore::mesh_stiffness::RectangularMesh;
-use gearcore::newmark::ndof::{self, MeshCoupling, Ndof, NdofOutput, NdofState};
+use gearcore::newmark::ndof::{self, NdofOutput, NdofState};
 use gearcore::newmark::sdof::{self, Damping, Sdof, SdofOutput, SdofState};
 use gearcore::newmark::{smooth, smooth_ndof, Grid, Scheme};
 use gearcore::tabulated_mesh::TabulatedMesh;
 
-const TE: f64 = 60.0 / (22.0 * 550.0);
-const M_E: f64 = 0.10745;
-const F: f64 = 967.0;
-const FS: f64 = 2e6; // internal = output rate: every step kept
+mod paper_case;
+use paper_case::{mu, Torsional, F, FS, M_E, TE};
 
 /// A pair stiffness that rises and falls over its contact (N/m), sampled at `samples` points.
 fn arched(samples: usize) -> Vec<f64> {
@@ -42,7 +40,7 @@ fn smooth_vs_piecewise(c: &mut Criterion) {
     let force = [F];
     let system = Sdof {
         mass: M_E,
-        damping: Damping::new(0.0, 2.0 * 0.05 * (M_E / 4.98e7f64).sqrt()).unwrap(),
+        damping: Damping::new(0.0, mu()).unwrap(),
         force: Force::Constant(&force),
     };
     let grid = Grid::new(FS, 1).unwrap();
@@ -83,24 +81,12 @@ fn smooth_vs_piecewise(c: &mut Criterion) {
 fn torsional_smooth_vs_piecewise(c: &mut Criterion) {
     let mut group = c.benchmark_group("torsional_2dof_smooth_vs_piecewise");
     group.sample_size(10);
-    let (r1, r2) = (0.020673, 0.041346);
-    let (j1, j2) = (5.7403e-5, 9.1845e-4);
-    let (mass, zeros, direction, force) = ([j1, 0.0, 0.0, j2], [0.0; 4], [r1, r2], [20.0, 20.0 * r2 / r1]);
-    let system = Ndof {
-        n: 2,
-        mass: &mass,
-        damping: &zeros,
-        stiffness: &zeros,
-        mesh: Some(MeshCoupling {
-            direction: &direction,
-            damping: Damping::new(0.0, 2.0 * 0.05 * (M_E / 4.98e7f64).sqrt()).unwrap(),
-        }),
-        force: Force::Constant(&force),
-    };
+    let model = Torsional::new();
+    let system = model.system();
     let grid = Grid::new(FS, 1).unwrap();
     let (tabulated, rectangular) = meshes();
     let n = 1_000_000usize;
-    let theta0 = vec![F / 6e7 * M_E * r1 / j1, F / 6e7 * M_E * r2 / j2];
+    let theta0 = model.static_angles();
     let (mut u, mut v, mut a) = (vec![1.0; 2 * n], vec![1.0; 2 * n], vec![1.0; 2 * n]);
     group.throughput(Throughput::Elements(n as u64));
     group.bench_with_input(BenchmarkId::new("smooth", n), &n, |b, &n| {
