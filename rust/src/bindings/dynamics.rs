@@ -141,20 +141,34 @@ fn parse_method(method: &str) -> PyResult<bool> {
 
 /// The four output arrays (u, v, a, k) of a one-DOF run, allocated before it so that a refused
 /// allocation is a MemoryError: empty when not recorded, k empty unless `record_stiffness`.
-pub(super) fn sdof_outputs<'py>(
-    py: Python<'py>,
-    n_out: usize,
-    record: bool,
-    record_stiffness: bool,
-) -> PyResult<[Bound<'py, PyArray1<f64>>; 4]> {
-    let len = if record { n_out } else { 0 };
-    let k_len = if record_stiffness { len } else { 0 };
-    Ok([
-        output_array(py, len)?,
-        output_array(py, len)?,
-        output_array(py, len)?,
-        output_array(py, k_len)?,
-    ])
+pub(super) struct SdofArrays<'py>([Bound<'py, PyArray1<f64>>; 4]);
+
+impl<'py> SdofArrays<'py> {
+    pub(super) fn new(py: Python<'py>, n_out: usize, record: bool, record_stiffness: bool) -> PyResult<Self> {
+        let len = if record { n_out } else { 0 };
+        let k_len = if record_stiffness { len } else { 0 };
+        Ok(SdofArrays([
+            output_array(py, len)?,
+            output_array(py, len)?,
+            output_array(py, len)?,
+            output_array(py, k_len)?,
+        ]))
+    }
+
+    /// The arrays' memory (u, v, a, k), for the kernel to write.
+    pub(super) fn slices(&mut self) -> [&mut [f64]; 4] {
+        // SAFETY: the arrays were created by `new` and reach Python only through `into_arrays`,
+        // which consumes self; borrowing self mutably keeps these the only slices of them.
+        unsafe {
+            self.0
+                .each_ref()
+                .map(|a| a.as_slice_mut().expect("new arrays are contiguous"))
+        }
+    }
+
+    pub(super) fn into_arrays(self) -> [Bound<'py, PyArray1<f64>>; 4] {
+        self.0
+    }
 }
 
 /// k(t) of a timeline at each time t >= 0 (s), N/m, with the GIL released.
@@ -222,13 +236,8 @@ pub fn integrate_sdof<'py>(
     let stiffness = StiffnessArg::extract(stiffness)?;
     // Copied: Python may write to its array while the GIL is released.
     let force_values = force.as_slice()?.to_vec();
-    let arrays = sdof_outputs(py, n_out, record, record_stiffness)?;
-    // SAFETY: the arrays were just created here and no other code holds a reference to them.
-    let [uo, vo, ao, ko] = unsafe {
-        arrays
-            .each_ref()
-            .map(|a| a.as_slice_mut().expect("new arrays are contiguous"))
-    };
+    let mut arrays = SdofArrays::new(py, n_out, record, record_stiffness)?;
+    let [uo, vo, ao, ko] = arrays.slices();
     let exact = parse_method(method)?;
     let fresh = FreshOutput::of(&[&*uo, &*vo, &*ao, &*ko]);
     let end = detached(py, move || {
@@ -286,7 +295,7 @@ pub fn integrate_sdof<'py>(
             Ok((state.position.step, state.u, state.v))
         })
     })?;
-    let [uo, vo, ao, ko] = arrays;
+    let [uo, vo, ao, ko] = arrays.into_arrays();
     Ok((uo, vo, ao, ko, end))
 }
 
@@ -368,20 +377,41 @@ pub(super) type NdofStates<'py> = [Bound<'py, PyArray2<f64>>; 3];
 /// The (n_out, n) output arrays u, v, a and the k array of an N-DOF run, allocated before it
 /// (a refused allocation is a MemoryError): no rows when not recorded, k empty unless
 /// `record_stiffness`.
-pub(super) fn ndof_outputs<'py>(
-    py: Python<'py>,
-    n_out: usize,
-    n: usize,
-    record: bool,
-    record_stiffness: bool,
-) -> PyResult<(NdofStates<'py>, Bound<'py, PyArray1<f64>>)> {
-    let rows = if record { n_out } else { 0 };
-    let states = [
-        output_array(py, [rows, n])?,
-        output_array(py, [rows, n])?,
-        output_array(py, [rows, n])?,
-    ];
-    Ok((states, output_array(py, if record_stiffness { rows } else { 0 })?))
+pub(super) struct NdofArrays<'py> {
+    states: NdofStates<'py>,
+    stiffness: Bound<'py, PyArray1<f64>>,
+}
+
+impl<'py> NdofArrays<'py> {
+    pub(super) fn new(py: Python<'py>, n_out: usize, n: usize, record: bool, record_stiffness: bool) -> PyResult<Self> {
+        let rows = if record { n_out } else { 0 };
+        Ok(NdofArrays {
+            states: [
+                output_array(py, [rows, n])?,
+                output_array(py, [rows, n])?,
+                output_array(py, [rows, n])?,
+            ],
+            stiffness: output_array(py, if record_stiffness { rows } else { 0 })?,
+        })
+    }
+
+    /// The arrays' memory (u, v, a, k), for the kernel to write.
+    pub(super) fn slices(&mut self) -> [&mut [f64]; 4] {
+        // SAFETY: as in `SdofArrays::slices`.
+        let ([u, v, a], k) = unsafe {
+            (
+                self.states
+                    .each_ref()
+                    .map(|x| x.as_slice_mut().expect("new arrays are contiguous")),
+                self.stiffness.as_slice_mut().expect("new arrays are contiguous"),
+            )
+        };
+        [u, v, a, k]
+    }
+
+    pub(super) fn into_arrays(self) -> (NdofStates<'py>, Bound<'py, PyArray1<f64>>) {
+        (self.states, self.stiffness)
+    }
 }
 
 pub(super) type NdofResult<'py> = (
@@ -439,16 +469,8 @@ pub fn integrate_ndof<'py>(
         direction,
         force_values,
     } = NdofInput::borrow(&m, &c, &k, mesh_direction.as_ref(), &force)?;
-    let (states, stiffness_out) = ndof_outputs(py, n_out, n, record, record_stiffness)?;
-    // SAFETY: the arrays were just created here and no other code holds a reference to them.
-    let ([uo, vo, ao], ko) = unsafe {
-        (
-            states
-                .each_ref()
-                .map(|a| a.as_slice_mut().expect("new arrays are contiguous")),
-            stiffness_out.as_slice_mut()?,
-        )
-    };
+    let mut arrays = NdofArrays::new(py, n_out, n, record, record_stiffness)?;
+    let [uo, vo, ao, ko] = arrays.slices();
     let exact = parse_method(method)?;
     let fresh = FreshOutput::of(&[&*uo, &*vo, &*ao, &*ko]);
     let end = detached(py, move || {
@@ -505,8 +527,8 @@ pub fn integrate_ndof<'py>(
             Ok((state.position.step, state.u, state.v, state.a))
         })
     })?;
-    let [uo, vo, ao] = states;
-    Ok((uo, vo, ao, stiffness_out, end))
+    let ([uo, vo, ao], ko) = arrays.into_arrays();
+    Ok((uo, vo, ao, ko, end))
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -3,7 +3,7 @@
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
-use super::dynamics::{force_from, ndof_outputs, sdof_outputs, stiffness_at_times, NdofInput, NdofResult, SdofResult};
+use super::dynamics::{force_from, stiffness_at_times, NdofArrays, NdofInput, NdofResult, SdofArrays, SdofResult};
 use super::{detached, to_py_err, FreshOutput};
 use crate::error::GearError;
 use crate::mesh_stiffness::Timeline;
@@ -99,13 +99,8 @@ pub fn integrate_sdof_smooth<'py>(
     let mesh = mesh.get().0.clone();
     // Copied: Python may write to its array while the GIL is released.
     let force_values = force.as_slice()?.to_vec();
-    let arrays = sdof_outputs(py, n_out, record, record_stiffness)?;
-    // SAFETY: the arrays were just created here and no other code holds a reference to them.
-    let [uo, vo, ao, ko] = unsafe {
-        arrays
-            .each_ref()
-            .map(|a| a.as_slice_mut().expect("new arrays are contiguous"))
-    };
+    let mut arrays = SdofArrays::new(py, n_out, record, record_stiffness)?;
+    let [uo, vo, ao, ko] = arrays.slices();
     let end = detached(py, move || {
         let scheme = Scheme::new(gamma, beta)?;
         let grid = Grid::new(fs, substeps)?;
@@ -125,7 +120,7 @@ pub fn integrate_sdof_smooth<'py>(
         smooth::integrate(&system, scheme, &mesh, &grid, &mut state, n_out, out)?;
         Ok((state.position.step, state.u, state.v))
     })?;
-    let [uo, vo, ao, ko] = arrays;
+    let [uo, vo, ao, ko] = arrays.into_arrays();
     Ok((uo, vo, ao, ko, end))
 }
 
@@ -182,16 +177,8 @@ pub fn integrate_ndof_smooth<'py>(
         force_values,
     } = NdofInput::borrow(&m, &c, &k, Some(&mesh_direction), &force)?;
     let direction = direction.unwrap_or_default();
-    let (states, stiffness_out) = ndof_outputs(py, n_out, n, record, record_stiffness)?;
-    // SAFETY: the arrays were just created here and no other code holds a reference to them.
-    let ([uo, vo, ao], ko) = unsafe {
-        (
-            states
-                .each_ref()
-                .map(|a| a.as_slice_mut().expect("new arrays are contiguous")),
-            stiffness_out.as_slice_mut()?,
-        )
-    };
+    let mut arrays = NdofArrays::new(py, n_out, n, record, record_stiffness)?;
+    let [uo, vo, ao, ko] = arrays.slices();
     let fresh = FreshOutput::of(&[&*uo, &*vo, &*ao, &*ko]);
     let end = detached(py, move || {
         fresh.while_writing(1, || {
@@ -230,6 +217,6 @@ pub fn integrate_ndof_smooth<'py>(
             Ok((state.position.step, state.u, state.v, state.a))
         })
     })?;
-    let [uo, vo, ao] = states;
-    Ok((uo, vo, ao, stiffness_out, end))
+    let ([uo, vo, ao], ko) = arrays.into_arrays();
+    Ok((uo, vo, ao, ko, end))
 }
