@@ -134,7 +134,8 @@ def test_long_runs_release_the_gil():
 
     def long_run():
         started.set()
-        _gearcore.integrate_sdof(mesh, 0.10745, 0.0, 4.6e-6, np.array([967.0]), None, 20_000.0, 200, 40_000, record=False)
+        # 8e6 steps, one per sample: a decimated run composes its substeps and is over too soon.
+        _gearcore.integrate_sdof(mesh, 0.10745, 0.0, 4.6e-6, np.array([967.0]), None, 4e6, 1, 8_000_000, record=False)
         done.set()
 
     # The main thread can run during the call only if the kernel lets go of the GIL.

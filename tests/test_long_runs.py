@@ -234,7 +234,7 @@ INTERRUPTED = """
     import sys, time, gearcore
     print("ready", flush=True)
     try:
-        gearcore.simulate(duration=600.0, out=sys.argv[1], progress=True)
+        gearcore.simulate(duration=36000.0, out=sys.argv[1], progress=True)
     except KeyboardInterrupt:
         print("interrupted", time.monotonic(), flush=True)
 """

@@ -207,6 +207,18 @@ impl Recorder {
         }
     }
 
+    /// Whether the steps from `from` to `to` include a whole stretch from one sample step to
+    /// the next (`substeps` steps), which the steppers take as one composed map.
+    pub fn spans_a_stride(&self, from: u64, to: u64) -> bool {
+        match self.next_before(to) {
+            None => to - from == self.substeps,
+            Some(next) => {
+                let last = next + (self.count_before(to) as u64 - 1) * self.substeps;
+                last > next || next - from == self.substeps || to - last == self.substeps
+            }
+        }
+    }
+
     pub fn advance(&mut self, samples: usize) {
         self.index += samples;
         self.next += samples as u64 * self.substeps;

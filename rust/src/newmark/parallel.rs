@@ -364,10 +364,11 @@ mod tests {
             (u, state, taken)
         };
         // Nothing to prepare: the second thread takes a share of what is left when it starts
-        // (none if the first was already done, which a busy machine can make happen: retried).
+        // (none if the first was already done, which a busy machine can make happen: retried,
+        // up to a hundred times, as a run takes a millisecond).
         let scale = serial.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mut shared = false;
-        for _ in 0..5 {
+        for _ in 0..100 {
             let (u, end, taken) = run(&|| {});
             let error = serial.iter().zip(&u).fold(0.0f64, |m, (p, q)| m.max((p - q).abs())) / scale;
             assert!(error < 1e-12, "{error} with {taken} samples on the second thread");

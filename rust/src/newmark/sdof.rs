@@ -5,7 +5,10 @@
 //! the equation of motion there, `a = (F - c v - k u) / m`. The map's eight coefficients are
 //! computed once per (level, step length) by applying the step of [`step`] to unit inputs, so
 //! a regular step costs four multiply-adds instead of the textbook's chain of ten operations.
-//! The acceleration is only formed where a sample is recorded.
+//! The `substeps` steps from one output sample to the next compose into one such map too,
+//! built once per level when a run first needs it: between two breakpoints a sample costs one
+//! map, however many internal steps it stands for. The acceleration is only formed where a
+//! sample is recorded.
 
 use std::collections::HashMap;
 
@@ -205,14 +208,71 @@ impl StepMap {
     }
 }
 
-/// What the hot loop needs of one stiffness level under a constant load F: the map with its
-/// load terms summed, and the acceleration `a = au u + av v + af` of the equation of motion.
+/// A regular step under a constant load, or `stride` of them composed:
+/// `u1 = uu u + uv v + bu`, likewise v1.
+#[derive(Debug, Clone, Copy)]
+struct Affine {
+    uu: f64,
+    uv: f64,
+    bu: f64,
+    vu: f64,
+    vv: f64,
+    bv: f64,
+}
+
+impl Affine {
+    /// The step of `map` under the constant load `f`.
+    fn under_load(map: &StepMap, f: f64) -> Affine {
+        Affine {
+            uu: map.uu,
+            uv: map.uv,
+            bu: map.u_load * f,
+            vu: map.vu,
+            vv: map.vv,
+            bv: map.v_load * f,
+        }
+    }
+
+    #[inline(always)]
+    fn apply<A: MulAdd>(&self, u: f64, v: f64) -> (f64, f64) {
+        (
+            A::mul_add(self.uu, u, A::mul_add(self.uv, v, self.bu)),
+            A::mul_add(self.vu, u, A::mul_add(self.vv, v, self.bv)),
+        )
+    }
+
+    /// `self` then `next`.
+    fn then(&self, next: &Affine) -> Affine {
+        let (bu, bv) = next.apply::<Plain>(self.bu, self.bv);
+        Affine {
+            uu: next.uu * self.uu + next.uv * self.vu,
+            uv: next.uu * self.uv + next.uv * self.vv,
+            bu,
+            vu: next.vu * self.uu + next.vv * self.vu,
+            vv: next.vu * self.uv + next.vv * self.vv,
+            bv,
+        }
+    }
+
+    /// `times` of `self` in a row (times >= 1), composed one at a time. Repeated squaring
+    /// would take log2(times) products, but it doubles the map's rounding error at each
+    /// squaring: undamped, the energy within a stiffness segment of the paper's case then
+    /// wanders by 2.2e-11 of its scale against 4.5e-12 for the steps or this composition.
+    fn repeated(&self, times: u64) -> Affine {
+        (1..times).fold(*self, |map, _| map.then(self))
+    }
+}
+
+/// What the hot loop needs of one stiffness level under a constant load F: the step, the
+/// `stride` steps from one output sample to the next as one map once a run needs it (the
+/// samples between two breakpoints then cost one map each, whatever the substeps), and the
+/// acceleration `a = au u + av v + af` of the equation of motion.
 #[derive(Debug, Clone, Copy)]
 struct Level {
     k: f64,
     map: StepMap,
-    bu: f64,
-    bv: f64,
+    step: Affine,
+    jump: Option<Affine>,
     au: f64,
     av: f64,
     af: f64,
@@ -227,21 +287,26 @@ impl Level {
         Level {
             k,
             map,
-            bu: map.u_load * f,
-            bv: map.v_load * f,
+            step: Affine::under_load(&map, f),
+            jump: None,
             au: -k / m,
             av: -c / m,
             af: f / m,
         }
     }
 
-    #[inline(always)]
-    fn step<A: MulAdd>(&self, u: f64, v: f64) -> (f64, f64) {
-        let m = &self.map;
-        (
-            A::mul_add(m.uu, u, A::mul_add(m.uv, v, self.bu)),
-            A::mul_add(m.vu, u, A::mul_add(m.vv, v, self.bv)),
-        )
+    /// `stride` steps as one map. Built when a run first needs it, at the cost of stepping
+    /// `stride` times, so that a level that never spans a whole stride costs nothing more.
+    fn stride_map(&self, method: Method, system: &Sdof, h: f64, constant_force: f64, stride: u64) -> Affine {
+        match method {
+            _ if stride == 1 => self.step,
+            Method::Newmark(_) => self.step.repeated(stride),
+            // Exact over any interval, accurate to rounding however long.
+            Method::Exact => {
+                let exact = StepMap::exact(system.mass, system.damping.at(self.k), self.k, h * stride as f64);
+                Affine::under_load(&exact, constant_force)
+            }
+        }
     }
 
     /// Record sample `i`; `af` is F / m at its time (`self.af` under a constant load).
@@ -264,11 +329,14 @@ impl Level {
 
 /// `records` blocks of `stride` regular steps under a constant load, each block's end
 /// state written as sample `first + block`; then `tail` more steps. Returns the end (u, v).
+/// Any run of `stride` steps here goes from one sample step to the next and is taken as one
+/// map, `jump`: a run cut into chunks at a sample does the same, so the bits do not change.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn constant_load_steps<A: MulAdd>(
     level: &Level,
-    (mut u, mut v): (f64, f64),
+    jump: &Affine,
+    mut state: (f64, f64),
     head: u64,
     stride: u64,
     records: usize,
@@ -276,22 +344,24 @@ fn constant_load_steps<A: MulAdd>(
     tail: u64,
     out: &mut SdofOutput,
 ) -> (f64, f64) {
-    for _ in 0..head {
-        (u, v) = level.step::<A>(u, v);
-    }
+    let advance = |(mut u, mut v): (f64, f64), steps: u64| {
+        if steps == stride {
+            return jump.apply::<A>(u, v);
+        }
+        for _ in 0..steps {
+            (u, v) = level.step.apply::<A>(u, v);
+        }
+        (u, v)
+    };
+    state = advance(state, head);
     if records > 0 {
-        level.write::<A>(out, first, u, v, level.af);
+        level.write::<A>(out, first, state.0, state.1, level.af);
     }
     for i in 1..records {
-        for _ in 0..stride {
-            (u, v) = level.step::<A>(u, v);
-        }
-        level.write::<A>(out, first + i, u, v, level.af);
+        state = jump.apply::<A>(state.0, state.1);
+        level.write::<A>(out, first + i, state.0, state.1, level.af);
     }
-    for _ in 0..tail {
-        (u, v) = level.step::<A>(u, v);
-    }
-    (u, v)
+    advance(state, tail)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -299,6 +369,7 @@ fn constant_load_steps<A: MulAdd>(
 #[allow(clippy::too_many_arguments)]
 unsafe fn constant_load_steps_fma(
     level: &Level,
+    jump: &Affine,
     state: (f64, f64),
     head: u64,
     stride: u64,
@@ -307,7 +378,7 @@ unsafe fn constant_load_steps_fma(
     tail: u64,
     out: &mut SdofOutput,
 ) -> (f64, f64) {
-    constant_load_steps::<Fused>(level, state, head, stride, records, first, tail, out)
+    constant_load_steps::<Fused>(level, jump, state, head, stride, records, first, tail, out)
 }
 
 struct SdofStepper<'s, 'o> {
@@ -365,18 +436,26 @@ impl Stepper for SdofStepper<'_, '_> {
                     (next - from, to - last)
                 }
             };
+            let stride = recorder.substeps;
+            if self.level.jump.is_none() && recorder.spans_a_stride(from, to) {
+                let f = self.constant_force();
+                self.level.jump = Some(self.level.stride_map(self.method, self.system, self.h, f, stride));
+                self.levels.insert(self.level.k.to_bits(), self.level);
+            }
             let state = (self.u, self.v);
-            let (level, stride, first) = (&self.level, recorder.substeps, recorder.index);
+            let (level, first) = (&self.level, recorder.index);
+            // Unused unless the steps span a stride, and then the jump is built.
+            let jump = &level.jump.unwrap_or(level.step);
             (self.u, self.v) = if self.fused {
                 #[cfg(target_arch = "x86_64")]
                 // SAFETY: `fused` is set only where the CPU reports FMA.
                 unsafe {
-                    constant_load_steps_fma(level, state, head, stride, records, first, tail, &mut self.out)
+                    constant_load_steps_fma(level, jump, state, head, stride, records, first, tail, &mut self.out)
                 }
                 #[cfg(not(target_arch = "x86_64"))]
                 unreachable!()
             } else {
-                constant_load_steps::<Plain>(level, state, head, stride, records, first, tail, &mut self.out)
+                constant_load_steps::<Plain>(level, jump, state, head, stride, records, first, tail, &mut self.out)
             };
             recorder.advance(records);
             return;
@@ -571,6 +650,42 @@ mod tests {
         assert!(error < 1e-2, "error {error} of the static deflection");
         let peak = coarse.iter().fold(0.0f64, |p, q| p.max(q.abs())) / static_deflection;
         assert!(peak < 2.6, "peak {peak} static deflections");
+    }
+
+    /// A sample-to-sample stride taken as one composed map gives the samples that stepping
+    /// gives (the same grid with every step recorded), to rounding: off-grid breakpoints, a
+    /// cracked tooth's levels, both methods, 189 substeps as simulate's default.
+    #[test]
+    fn strides_as_one_map_equal_the_steps_they_compose() {
+        let mut pinion = vec![1.0; 22];
+        pinion[3] = 0.6;
+        let mesh = RectangularMesh::new(6e7, 3e7, 1.66, TE, pinion, vec![1.0; 44]).unwrap();
+        let system = Sdof {
+            mass: M,
+            damping: Damping::new(0.0, 2.0 * 0.05 * (M / 4.98e7f64).sqrt()).unwrap(),
+            force: Force::Constant(&[F]),
+        };
+        let (fs, substeps, n_out) = (20_000.0, 189u64, 3000);
+        for method in [Method::from(Scheme::default()), Method::Exact] {
+            let run = |grid: Grid, n: usize| {
+                let mut state = SdofState::new(&mesh, &grid, 0, F / 6e7, 0.0).unwrap();
+                let (mut u, mut v, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+                let out = SdofOutput { u: &mut u, v: &mut v, a: &mut a, k: &mut [] };
+                integrate(&system, method, &mesh, &grid, &mut state, n, out).unwrap();
+                [u, v, a]
+            };
+            let strided = run(Grid::new(fs, substeps).unwrap(), n_out);
+            let stepped = run(Grid::new(fs * substeps as f64, 1).unwrap(), n_out * substeps as usize);
+            for (name, x, y) in [("u", 0, 0), ("v", 1, 1), ("a", 2, 2)].map(|(n, i, j)| (n, &strided[i], &stepped[j])) {
+                let scale = y.iter().fold(0.0f64, |p, q| p.max(q.abs()));
+                let error = x
+                    .iter()
+                    .zip(y.iter().step_by(substeps as usize))
+                    .map(|(p, q)| (p - q).abs())
+                    .fold(0.0, f64::max);
+                assert!(error < 1e-12 * scale, "{method:?} {name}: {error:e} of {scale:e}");
+            }
+        }
     }
 
     #[test]

@@ -93,7 +93,9 @@ pub(super) fn write_sample<A: MulAdd, const N: usize, const D: usize>(
 
 /// Regular steps under a constant load from internal step `from` to `to`, recording the
 /// samples strictly between, for a model whose size is fixed at compile time: `N` DOF, a
-/// state of `D = 2 N`, and `step` the regular step of that state.
+/// state of `D = 2 N`, and `increment(map, load, x)` the step `x += map x + load`. A run of
+/// `substeps` steps here goes from one sample to the next and is taken as one increment, the
+/// level's jump: a run cut into chunks at a sample does the same, so the bits do not change.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn fixed_size_steps<A: MulAdd, const N: usize, const D: usize>(
@@ -105,27 +107,33 @@ fn fixed_size_steps<A: MulAdd, const N: usize, const D: usize>(
     from: u64,
     to: u64,
     recorder: &mut Recorder,
-    step: impl Fn(&mut [f64; D]),
+    increment: impl Fn(&[f64], &[f64], &mut [f64; D]),
 ) {
-    // The state in registers: the map is read from cache, off the dependency chain.
+    // The state in registers: the maps are read from cache, off the dependency chain.
     let mut xs = [0.0; D];
     xs.copy_from_slice(x);
-    // Blocks of `substeps` steps, each ending on a sample, then the tail to `to`.
+    let stride = recorder.substeps;
+    let advance = |xs: &mut [f64; D], steps: u64| {
+        if steps == stride {
+            increment(&level.jump_map, &level.jump_load, xs);
+        } else {
+            for _ in 0..steps {
+                increment(&level.map, &level.constant_load, xs);
+            }
+        }
+    };
+    // Up to each sample, then the tail to `to`.
     let mut s = from;
     let records = recorder.count_before(to);
     let mut next = recorder.next;
     for i in 0..records {
-        for _ in s..next {
-            step(&mut xs);
-        }
+        advance(&mut xs, next - s);
         write_sample::<A, N, D>(N, level, &xs, minv_f, scratch, out, recorder.index + i);
         s = next;
-        next += recorder.substeps;
+        next += stride;
     }
     recorder.advance(records);
-    for _ in s..to {
-        step(&mut xs);
-    }
+    advance(&mut xs, to - s);
     x.copy_from_slice(&xs);
 }
 
@@ -147,16 +155,13 @@ fn any_size_steps<A: MulAdd>(
     let mut s = from;
     while s < to {
         let stop = recorder.next_before(to).unwrap_or(to);
-        for _ in s..stop {
-            affine::<A, 0, 0>(
-                d,
-                d,
-                &level.map,
-                x,
-                &level.constant_load,
-                &mut scratch.next,
-                &mut scratch.odd,
-            );
+        let (map, load, steps) = if stop - s == recorder.substeps {
+            (&level.jump_map, &level.jump_load, 1)
+        } else {
+            (&level.map, &level.constant_load, stop - s)
+        };
+        for _ in 0..steps {
+            affine::<A, 0, 0>(d, d, map, x, load, &mut scratch.next, &mut scratch.odd);
             for (xi, dxi) in x.iter_mut().zip(&scratch.next) {
                 *xi += dxi;
             }
@@ -234,12 +239,9 @@ pub(super) fn dispatch_constant_load_steps<A: MulAdd>(
     to: u64,
     recorder: &mut Recorder,
 ) {
-    let (map, load) = (&level.map[..], &level.constant_load[..]);
     macro_rules! fixed {
         ($n:literal, $d:literal) => {
-            fixed_size_steps::<A, $n, $d>(level, x, minv_f, scratch, out, from, to, recorder, |x| {
-                increment_fixed::<A, $d>(map, load, x)
-            })
+            fixed_size_steps::<A, $n, $d>(level, x, minv_f, scratch, out, from, to, recorder, increment_fixed::<A, $d>)
         };
     }
     match n {
@@ -270,8 +272,7 @@ pub(super) unsafe fn dispatch_constant_load_steps_fma(
     recorder: &mut Recorder,
 ) {
     if n == 2 {
-        let (map, load) = (&level.map[..], &level.constant_load[..]);
-        fixed_size_steps::<Fused, 2, 4>(level, x, minv_f, scratch, out, from, to, recorder, |x| {
+        fixed_size_steps::<Fused, 2, 4>(level, x, minv_f, scratch, out, from, to, recorder, |map, load, x| {
             // SAFETY: this function's caller guarantees FMA.
             unsafe { increment_two_dof_fma(map, load, x) }
         });

@@ -3,7 +3,7 @@
 //! (exact), and the acceleration-form step that builds it.
 
 use faer::dyn_stack::MemStack;
-use faer::{Mat, MatRef};
+use faer::{Mat, MatMut, MatRef};
 
 use super::cholesky::{factor_in_place, factor_scratch, not_positive_definite, solve, Solve};
 use super::Ndof;
@@ -94,6 +94,10 @@ pub(super) struct Level {
     pub(super) accel: Vec<f64>,
     /// `load0 f + load1 f` under a constant load.
     pub(super) constant_load: Vec<f64>,
+    /// Under a constant load, the `stride` steps from one output sample to the next as one
+    /// increment `x1 = x + jump_map x + jump_load` (empty until [`Level::build_jump`]).
+    pub(super) jump_map: Vec<f64>,
+    pub(super) jump_load: Vec<f64>,
 }
 
 impl Level {
@@ -109,6 +113,21 @@ impl Level {
             Method::Newmark(scheme) => Self::newmark(system, scheme, mass, k, h, constant),
             Method::Exact => Ok(Self::exact(system, mass, k, h, constant)),
         }
+    }
+
+    /// Build `jump_map` and `jump_load` for `stride` steps under the constant load `f`, when a
+    /// run first needs them: it costs about `stride` steps of the state's size squared, so a
+    /// level that never spans a whole stride costs nothing more.
+    pub(super) fn build_jump(&mut self, system: &Ndof, method: Method, mass: &Mat<f64>, h: f64, f: &[f64], stride: u64) {
+        (self.jump_map, self.jump_load) = match method {
+            _ if stride == 1 => (self.map.clone(), self.constant_load.clone()),
+            Method::Newmark(_) => repeated_increment(2 * system.n, &self.map, &self.constant_load, stride),
+            // Exact over any interval: one exponential, accurate to rounding however long.
+            Method::Exact => {
+                let interval = Self::exact(system, mass, self.k, h * stride as f64, Some(f));
+                (interval.map, interval.constant_load)
+            }
+        };
     }
 
     /// The exact step of `x' = A x + G f` with `A = [[0, I], [-M^-1 K, -M^-1 C]]` and
@@ -204,6 +223,8 @@ impl Level {
             load1,
             accel,
             constant_load,
+            jump_map: Vec::new(),
+            jump_load: Vec::new(),
         }
     }
 
@@ -281,6 +302,42 @@ impl Level {
             load1,
             accel,
             constant_load,
+            jump_map: Vec::new(),
+            jump_load: Vec::new(),
         })
+    }
+}
+
+/// The increment `x1 = x + map x + load` (map d x d, column-major) `times` in a row (>= 1) as
+/// one increment `(J, b)`, composed one step at a time: `(J, b)` then the step `(D, l)` is
+/// `(J + (D + D J), b + (l + D b))`. Each composed entry is kept as a sum of two floats
+/// (Knuth's two-sum), so that the jump is rounded once, not once per step: its rounding is
+/// the same at every sample and pushes the free rigid-body mode of a torsional model
+/// coherently, where the steps' roundings average out (repeated squaring would also double
+/// the error at each squaring).
+fn repeated_increment(d: usize, map: &[f64], load: &[f64], times: u64) -> (Vec<f64>, Vec<f64>) {
+    let (step, step_load) = (Mat::from_fn(d, d, |i, j| map[j * d + i]), Mat::from_fn(d, 1, |i, _| load[i]));
+    let (mut jump, mut jump_load) = (step.clone(), step_load.clone());
+    let (mut jump_low, mut load_low) = (Mat::<f64>::zeros(d, d), Mat::<f64>::zeros(d, 1));
+    for _ in 1..times {
+        let load_increment = &step_load + &step * &jump_load;
+        let map_increment = &step + &step * &jump;
+        add_two_sum(jump_load.as_mut(), load_low.as_mut(), load_increment.as_ref());
+        add_two_sum(jump.as_mut(), jump_low.as_mut(), map_increment.as_ref());
+    }
+    let map = (0..d).flat_map(|j| (0..d).map(move |i| (i, j))).map(|(i, j)| jump[(i, j)] + jump_low[(i, j)]);
+    (map.collect(), (0..d).map(|i| jump_load[(i, 0)] + load_low[(i, 0)]).collect())
+}
+
+/// `high + low += x` entry by entry, the rounding error of each addition collected in `low`.
+fn add_two_sum(mut high: MatMut<f64>, mut low: MatMut<f64>, x: MatRef<f64>) {
+    for j in 0..x.ncols() {
+        for i in 0..x.nrows() {
+            let (a, b) = (high[(i, j)], x[(i, j)]);
+            let sum = a + b;
+            let b_part = sum - a;
+            low[(i, j)] += (a - (sum - b_part)) + (b - b_part);
+            high[(i, j)] = sum;
+        }
     }
 }

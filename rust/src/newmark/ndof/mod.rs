@@ -9,8 +9,10 @@
 //! `a = M^-1 (f - C v - K u)`, so a regular step is an affine map of x = (u, v):
 //! `x1 = P x + Q0 f0 + Q1 f1`. P, Q0, Q1 are built once per level by stepping unit vectors with
 //! the factor; a regular step is then one (2N x 2N) matrix-vector product that allocates
-//! nothing and is unrolled for small N (the 2-DOF torsional model). The short steps that end on
-//! breakpoints factor their own matrix, in preallocated space, and step directly.
+//! nothing and is unrolled for small N (the 2-DOF torsional model). The `substeps` steps from
+//! one output sample to the next compose into one map of the same form, built once per level,
+//! so that a decimated run costs one product per sample between breakpoints. The short steps that end on breakpoints factor their own matrix, in
+//! preallocated space, and step directly.
 //!
 //! Here: the system, its state and output, the stepper and [`integrate`]; `level` builds the
 //! maps, `hot_loop` runs them, `cholesky` holds the factorisations.
@@ -312,6 +314,12 @@ impl Stepper for NdofStepper<'_, '_> {
 
     fn regular_steps(&mut self, grid: &Grid, from: u64, to: u64, recorder: &mut Recorder) {
         let n = self.system.n;
+        if let Force::Constant(f) = self.system.force {
+            let level = &mut self.levels[self.level];
+            if level.jump_map.is_empty() && recorder.spans_a_stride(from, to) {
+                level.build_jump(self.system, self.method, &self.mass, self.h, f, recorder.substeps);
+            }
+        }
         let level = &self.levels[self.level];
         if self.system.force.is_constant() {
             let (x, minv_f, scratch, out) = (&mut self.x, &self.minv_f, &mut self.scratch, &mut self.out);
@@ -488,6 +496,85 @@ mod tests {
     use crate::newmark::sdof::{self, Sdof, SdofOutput, SdofState};
 
     const TE: f64 = 60.0 / (22.0 * 550.0);
+
+    /// A sample-to-sample stride taken as one composed increment gives the samples that stepping
+    /// gives (the same grid with every step recorded), to rounding: the torsional model (the
+    /// fixed-size loop) and a five-disc drive line (any size), a cracked tooth's levels with
+    /// breakpoints off the grid, both methods. The bound is 1e-11 of each quantity's peak: the
+    /// free rigid-body angle of either run carries rounding drift of about 1e-12 of the angles
+    /// over these 20 000 steps.
+    #[test]
+    fn strides_as_one_increment_equal_the_steps_they_compose() {
+        let (r1, r2, j1, j2) = (0.020673, 0.041346, 5.7403e-5, 9.1845e-4);
+        let mu = 2.0 * 0.05 * (0.10745 / 4.98e7f64).sqrt();
+        let mut pinion = vec![1.0; 22];
+        pinion[1] = 0.7;
+        let mesh = RectangularMesh::new(6e7, 3e7, 1.66, TE, pinion, vec![1.0; 44]).unwrap();
+        let torque = 20.0;
+        // Motor, pinion | wheel, load, flywheel: shafts between, the mesh between 1 and 2.
+        let (kp, kw, kf) = (2e4, 5e4, 3e4);
+        #[rustfmt::skip]
+        let line_k = [
+            kp, -kp, 0.0, 0.0, 0.0,
+            -kp, kp, 0.0, 0.0, 0.0,
+            0.0, 0.0, kw, -kw, 0.0,
+            0.0, 0.0, -kw, kw + kf, -kf,
+            0.0, 0.0, 0.0, -kf, kf,
+        ];
+        let line_c = line_k.map(|k| 1e-5 * k);
+        let line_m = {
+            let mut m = [0.0; 25];
+            for (i, j) in [1e-3, j1, j2, 2e-2, 5e-3].iter().enumerate() {
+                m[6 * i] = *j;
+            }
+            m
+        };
+        let torsional = ([j1, 0.0, 0.0, j2], [0.0; 4], [0.0; 4], vec![r1, r2], vec![torque, torque * r2 / r1]);
+        let line = (line_m, line_c, line_k, vec![0.0, r1, r2, 0.0, 0.0], vec![torque, 0.0, 0.0, 0.0, torque * r2 / r1]);
+        let cases: [(&[f64], &[f64], &[f64], &[f64], &[f64]); 2] = [
+            (&torsional.0, &torsional.1, &torsional.2, &torsional.3, &torsional.4),
+            (&line.0, &line.1, &line.2, &line.3, &line.4),
+        ];
+        let (fs, substeps, n_out) = (20_000.0, 50u64, 400);
+        for (mass, damping, stiffness, direction, load) in cases {
+            let n = direction.len();
+            let system = Ndof {
+                n,
+                mass,
+                damping,
+                stiffness,
+                mesh: Some(MeshCoupling { direction, damping: Damping::new(0.0, mu).unwrap() }),
+                force: Force::Constant(load),
+            };
+            for method in [Method::from(Scheme::default()), Method::Exact] {
+                let run = |grid: Grid, samples: usize| {
+                    let start = vec![1e-5; n];
+                    let mut state = NdofState::new(&system, &mesh, &grid, 0, start, vec![0.0; n]).unwrap();
+                    let [mut u, mut v, mut a] = [0; 3].map(|_| vec![0.0; n * samples]);
+                    let out = NdofOutput { u: &mut u, v: &mut v, a: &mut a, k: &mut [] };
+                    integrate(&system, method, &mesh, &grid, &mut state, samples, out).unwrap();
+                    [u, v, a]
+                };
+                let strided = run(Grid::new(fs, substeps).unwrap(), n_out);
+                let stepped = run(Grid::new(fs * substeps as f64, 1).unwrap(), n_out * substeps as usize);
+                for (name, x, y) in ["u", "v", "a"].iter().zip(&strided).zip(&stepped).map(|((n, x), y)| (n, x, y)) {
+                    let scale = y.iter().fold(0.0f64, |p, q| p.max(q.abs()));
+                    let every = y.chunks(n).step_by(substeps as usize).flatten();
+                    let error = x.iter().zip(every).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+                    assert!(error < 1e-11 * scale, "{n} DOF, {method:?}, {name}: {error:e} of {scale:e}");
+                }
+                // The rigid-body rotation (shafts untwisted, mesh unloaded) under a balanced load
+                // from rest stays where it starts: its mass-weighted coordinate is constant.
+                let rigid = if n == 2 { vec![r2, -r1] } else { vec![r2, r2, -r1, -r1, -r1] };
+                let rotation = |u: &[f64]| (0..n).map(|i| rigid[i] * mass[i * n + i] * u[i]).sum::<f64>();
+                let size = |u: &[f64]| (0..n).map(|i| (rigid[i] * mass[i * n + i] * u[i]).abs()).sum::<f64>();
+                let u = &strided[0];
+                let (first, scale) = (rotation(&u[..n]), u.chunks(n).map(size).fold(0.0, f64::max));
+                let drift = u.chunks(n).map(|x| (rotation(x) - first).abs()).fold(0.0, f64::max);
+                assert!(drift < 1e-11 * scale, "{n} DOF, {method:?}: rigid rotation drifts {drift:e} of {scale:e}");
+            }
+        }
+    }
 
     /// The torsional model's q by the matrix exponential equals the elastic mode's by the
     /// closed-form oscillator: two independent exact solutions of the same motion.
