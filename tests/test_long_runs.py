@@ -46,6 +46,7 @@ def concatenated(chunks, names):
 CASES = {
     "elastic": dict(defects=CRACK),
     "elastic, sampled torque": dict(defects=CRACK, torque=pump),
+    "torsional": dict(defects=CRACK, model="torsional", duration=0.02),
     "torsional, sampled torque": dict(defects=CRACK, model="torsional", torque=pump, duration=0.02),
     "decimated": dict(defects=CRACK, decimate=7),
     "decimated, picked": dict(defects=CRACK, decimate=4, antialias=False),
