@@ -139,5 +139,54 @@ fn ndof_sizes(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, sdof_piecewise, torsional, ndof_sizes);
+/// simulate()'s defaults: 20 kHz output, 189 internal steps per sample (the steps between two
+/// samples compose into one map per level), 2 s of the paper's case. Throughput in internal
+/// steps, as above.
+fn decimated(c: &mut Criterion) {
+    let mut group = c.benchmark_group("decimated");
+    group.sample_size(10);
+    let (substeps, n_out) = (189u64, 40_000usize);
+    let grid = Grid::new(FS_SAMPLED, substeps).unwrap();
+    group.throughput(Throughput::Elements(substeps * n_out as u64));
+    let [(_, mesh), _] = meshes();
+    let force = [F];
+    let elastic = Sdof {
+        mass: M_E,
+        damping: Damping::new(0.0, mu()).unwrap(),
+        force: Force::Constant(&force),
+    };
+    let (mut u, mut v, mut a) = (vec![1.0; n_out], vec![1.0; n_out], vec![1.0; n_out]);
+    group.bench_function(BenchmarkId::new("sdof", n_out), |b| {
+        b.iter(|| {
+            let mut state = SdofState::new(&mesh, &grid, 0, F / 6e7, 0.0).unwrap();
+            let out = SdofOutput {
+                u: &mut u,
+                v: &mut v,
+                a: &mut a,
+                k: &mut [],
+            };
+            sdof::integrate(&elastic, Scheme::default(), &mesh, &grid, &mut state, n_out, out).unwrap();
+            state
+        })
+    });
+    let model = Torsional::new();
+    let system = model.system();
+    let (mut u, mut v, mut a) = (vec![1.0; 2 * n_out], vec![1.0; 2 * n_out], vec![1.0; 2 * n_out]);
+    group.bench_function(BenchmarkId::new("torsional_2dof", n_out), |b| {
+        b.iter(|| {
+            let mut state = NdofState::new(&system, &mesh, &grid, 0, model.static_angles(), vec![0.0; 2]).unwrap();
+            let out = NdofOutput {
+                u: &mut u,
+                v: &mut v,
+                a: &mut a,
+                k: &mut [],
+            };
+            ndof::integrate(&system, Scheme::default(), &mesh, &grid, &mut state, n_out, out).unwrap();
+            state
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, sdof_piecewise, torsional, ndof_sizes, decimated);
 criterion_main!(benches);

@@ -670,7 +670,12 @@ mod tests {
             let run = |grid: Grid, n: usize| {
                 let mut state = SdofState::new(&mesh, &grid, 0, F / 6e7, 0.0).unwrap();
                 let (mut u, mut v, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-                let out = SdofOutput { u: &mut u, v: &mut v, a: &mut a, k: &mut [] };
+                let out = SdofOutput {
+                    u: &mut u,
+                    v: &mut v,
+                    a: &mut a,
+                    k: &mut [],
+                };
                 integrate(&system, method, &mesh, &grid, &mut state, n, out).unwrap();
                 [u, v, a]
             };

@@ -205,15 +205,18 @@ fn increment_fixed<A: MulAdd, const D: usize>(map: &[f64], load: &[f64], x: &mut
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn increment_two_dof_fma(map: &[f64], load: &[f64], x: &mut [f64; 4]) {
-    use std::arch::x86_64::{
-        _mm_add_pd, _mm_fmadd_pd, _mm_loadu_pd, _mm_movedup_pd, _mm_storeu_pd, _mm_unpackhi_pd,
-    };
+    use std::arch::x86_64::{_mm_add_pd, _mm_fmadd_pd, _mm_loadu_pd, _mm_movedup_pd, _mm_storeu_pd, _mm_unpackhi_pd};
     let (map, load) = (&map[..16], &load[..4]);
     // SAFETY: each load and store reads or writes two f64 within a slice of 4 or 16.
     unsafe {
         let pair = |s: &[f64], at: usize| _mm_loadu_pd(s[at..at + 2].as_ptr());
         let (u, v) = (pair(x, 0), pair(x, 2));
-        let (u1, u2, v1, v2) = (_mm_movedup_pd(u), _mm_unpackhi_pd(u, u), _mm_movedup_pd(v), _mm_unpackhi_pd(v, v));
+        let (u1, u2, v1, v2) = (
+            _mm_movedup_pd(u),
+            _mm_unpackhi_pd(u, u),
+            _mm_movedup_pd(v),
+            _mm_unpackhi_pd(v, v),
+        );
         // Rows 0..2 (the u of the result) then 2..4 (its v): column j of the map's rows.
         let half = |r: usize, base, rest| {
             let even = _mm_fmadd_pd(pair(map, 8 + r), v1, _mm_fmadd_pd(pair(map, r), u1, base));
@@ -241,7 +244,17 @@ pub(super) fn dispatch_constant_load_steps<A: MulAdd>(
 ) {
     macro_rules! fixed {
         ($n:literal, $d:literal) => {
-            fixed_size_steps::<A, $n, $d>(level, x, minv_f, scratch, out, from, to, recorder, increment_fixed::<A, $d>)
+            fixed_size_steps::<A, $n, $d>(
+                level,
+                x,
+                minv_f,
+                scratch,
+                out,
+                from,
+                to,
+                recorder,
+                increment_fixed::<A, $d>,
+            )
         };
     }
     match n {
@@ -293,7 +306,9 @@ mod tests {
         if !crate::newmark::cpu_has_fma() {
             return;
         }
-        let map: Vec<f64> = (0..16).map(|i| ((i * 7 % 11) as f64 - 5.0) * 10f64.powi(i % 5 - 6)).collect();
+        let map: Vec<f64> = (0..16)
+            .map(|i| ((i * 7 % 11) as f64 - 5.0) * 10f64.powi(i % 5 - 6))
+            .collect();
         let load = [1e-7, -3e-6, 2e-3, 5e-2];
         let (mut generic, mut by_pairs) = ([1e-5, -2e-5, 0.3, 0.7], [1e-5, -2e-5, 0.3, 0.7]);
         for _ in 0..1000 {

@@ -118,7 +118,15 @@ impl Level {
     /// Build `jump_map` and `jump_load` for `stride` steps under the constant load `f`, when a
     /// run first needs them: it costs about `stride` steps of the state's size squared, so a
     /// level that never spans a whole stride costs nothing more.
-    pub(super) fn build_jump(&mut self, system: &Ndof, method: Method, mass: &Mat<f64>, h: f64, f: &[f64], stride: u64) {
+    pub(super) fn build_jump(
+        &mut self,
+        system: &Ndof,
+        method: Method,
+        mass: &Mat<f64>,
+        h: f64,
+        f: &[f64],
+        stride: u64,
+    ) {
         (self.jump_map, self.jump_load) = match method {
             _ if stride == 1 => (self.map.clone(), self.constant_load.clone()),
             Method::Newmark(_) => repeated_increment(2 * system.n, &self.map, &self.constant_load, stride),
@@ -316,7 +324,10 @@ impl Level {
 /// coherently, where the steps' roundings average out (repeated squaring would also double
 /// the error at each squaring).
 fn repeated_increment(d: usize, map: &[f64], load: &[f64], times: u64) -> (Vec<f64>, Vec<f64>) {
-    let (step, step_load) = (Mat::from_fn(d, d, |i, j| map[j * d + i]), Mat::from_fn(d, 1, |i, _| load[i]));
+    let (step, step_load) = (
+        Mat::from_fn(d, d, |i, j| map[j * d + i]),
+        Mat::from_fn(d, 1, |i, _| load[i]),
+    );
     let (mut jump, mut jump_load) = (step.clone(), step_load.clone());
     let (mut jump_low, mut load_low) = (Mat::<f64>::zeros(d, d), Mat::<f64>::zeros(d, 1));
     for _ in 1..times {
@@ -325,8 +336,13 @@ fn repeated_increment(d: usize, map: &[f64], load: &[f64], times: u64) -> (Vec<f
         add_two_sum(jump_load.as_mut(), load_low.as_mut(), load_increment.as_ref());
         add_two_sum(jump.as_mut(), jump_low.as_mut(), map_increment.as_ref());
     }
-    let map = (0..d).flat_map(|j| (0..d).map(move |i| (i, j))).map(|(i, j)| jump[(i, j)] + jump_low[(i, j)]);
-    (map.collect(), (0..d).map(|i| jump_load[(i, 0)] + load_low[(i, 0)]).collect())
+    let map = (0..d)
+        .flat_map(|j| (0..d).map(move |i| (i, j)))
+        .map(|(i, j)| jump[(i, j)] + jump_low[(i, j)]);
+    (
+        map.collect(),
+        (0..d).map(|i| jump_load[(i, 0)] + load_low[(i, 0)]).collect(),
+    )
 }
 
 /// `high + low += x` entry by entry, the rounding error of each addition collected in `low`.

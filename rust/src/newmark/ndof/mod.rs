@@ -529,49 +529,75 @@ mod tests {
             }
             m
         };
-        let torsional = ([j1, 0.0, 0.0, j2], [0.0; 4], [0.0; 4], vec![r1, r2], vec![torque, torque * r2 / r1]);
-        let line = (line_m, line_c, line_k, vec![0.0, r1, r2, 0.0, 0.0], vec![torque, 0.0, 0.0, 0.0, torque * r2 / r1]);
-        let cases: [(&[f64], &[f64], &[f64], &[f64], &[f64]); 2] = [
-            (&torsional.0, &torsional.1, &torsional.2, &torsional.3, &torsional.4),
-            (&line.0, &line.1, &line.2, &line.3, &line.4),
-        ];
+        let zeros = [0.0; 4];
+        let (torsional_m, torsional_d, torsional_f) = ([j1, 0.0, 0.0, j2], [r1, r2], [torque, torque * r2 / r1]);
+        let (line_d, line_f) = ([0.0, r1, r2, 0.0, 0.0], [torque, 0.0, 0.0, 0.0, torque * r2 / r1]);
+        let mesh_damping = Damping::new(0.0, mu).unwrap();
+        fn model<'a>(m: &'a [f64], c: &'a [f64], k: &'a [f64], d: &'a [f64], f: &'a [f64], mesh: Damping) -> Ndof<'a> {
+            Ndof {
+                n: d.len(),
+                mass: m,
+                damping: c,
+                stiffness: k,
+                mesh: Some(MeshCoupling {
+                    direction: d,
+                    damping: mesh,
+                }),
+                force: Force::Constant(f),
+            }
+        }
         let (fs, substeps, n_out) = (20_000.0, 50u64, 400);
-        for (mass, damping, stiffness, direction, load) in cases {
-            let n = direction.len();
-            let system = Ndof {
-                n,
-                mass,
-                damping,
-                stiffness,
-                mesh: Some(MeshCoupling { direction, damping: Damping::new(0.0, mu).unwrap() }),
-                force: Force::Constant(load),
-            };
+        for system in [
+            model(&torsional_m, &zeros, &zeros, &torsional_d, &torsional_f, mesh_damping),
+            model(&line_m, &line_c, &line_k, &line_d, &line_f, mesh_damping),
+        ] {
+            let (n, mass) = (system.n, system.mass);
             for method in [Method::from(Scheme::default()), Method::Exact] {
                 let run = |grid: Grid, samples: usize| {
                     let start = vec![1e-5; n];
                     let mut state = NdofState::new(&system, &mesh, &grid, 0, start, vec![0.0; n]).unwrap();
                     let [mut u, mut v, mut a] = [0; 3].map(|_| vec![0.0; n * samples]);
-                    let out = NdofOutput { u: &mut u, v: &mut v, a: &mut a, k: &mut [] };
+                    let out = NdofOutput {
+                        u: &mut u,
+                        v: &mut v,
+                        a: &mut a,
+                        k: &mut [],
+                    };
                     integrate(&system, method, &mesh, &grid, &mut state, samples, out).unwrap();
                     [u, v, a]
                 };
                 let strided = run(Grid::new(fs, substeps).unwrap(), n_out);
                 let stepped = run(Grid::new(fs * substeps as f64, 1).unwrap(), n_out * substeps as usize);
-                for (name, x, y) in ["u", "v", "a"].iter().zip(&strided).zip(&stepped).map(|((n, x), y)| (n, x, y)) {
+                for (name, x, y) in ["u", "v", "a"]
+                    .iter()
+                    .zip(&strided)
+                    .zip(&stepped)
+                    .map(|((n, x), y)| (n, x, y))
+                {
                     let scale = y.iter().fold(0.0f64, |p, q| p.max(q.abs()));
                     let every = y.chunks(n).step_by(substeps as usize).flatten();
                     let error = x.iter().zip(every).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
-                    assert!(error < 1e-11 * scale, "{n} DOF, {method:?}, {name}: {error:e} of {scale:e}");
+                    assert!(
+                        error < 1e-11 * scale,
+                        "{n} DOF, {method:?}, {name}: {error:e} of {scale:e}"
+                    );
                 }
                 // The rigid-body rotation (shafts untwisted, mesh unloaded) under a balanced load
                 // from rest stays where it starts: its mass-weighted coordinate is constant.
-                let rigid = if n == 2 { vec![r2, -r1] } else { vec![r2, r2, -r1, -r1, -r1] };
+                let rigid = if n == 2 {
+                    vec![r2, -r1]
+                } else {
+                    vec![r2, r2, -r1, -r1, -r1]
+                };
                 let rotation = |u: &[f64]| (0..n).map(|i| rigid[i] * mass[i * n + i] * u[i]).sum::<f64>();
                 let size = |u: &[f64]| (0..n).map(|i| (rigid[i] * mass[i * n + i] * u[i]).abs()).sum::<f64>();
                 let u = &strided[0];
                 let (first, scale) = (rotation(&u[..n]), u.chunks(n).map(size).fold(0.0, f64::max));
                 let drift = u.chunks(n).map(|x| (rotation(x) - first).abs()).fold(0.0, f64::max);
-                assert!(drift < 1e-11 * scale, "{n} DOF, {method:?}: rigid rotation drifts {drift:e} of {scale:e}");
+                assert!(
+                    drift < 1e-11 * scale,
+                    "{n} DOF, {method:?}: rigid rotation drifts {drift:e} of {scale:e}"
+                );
             }
         }
     }
