@@ -176,7 +176,9 @@ fn any_size_steps<A: MulAdd>(
 
 /// `x += map x + load` for a fixed size. The even columns are summed onto the load and the odd
 /// ones onto x itself, so that the chain from x to its successor is two multiply-adds and one
-/// addition; the increment of a slow coordinate (the rigid-body rotation) is not rounded away.
+/// addition (it was four operations with x added last). The map is still the increment
+/// `P - I`: the free rigid-body coordinate moves by its own small increment (drift of the
+/// torsional model's rigid-body mode over 0.2 s: 4e-9 against 7e-9 with x added last).
 #[inline(always)]
 fn increment_fixed<A: MulAdd, const D: usize>(map: &[f64], load: &[f64], x: &mut [f64; D]) {
     let map = &map[..D * D];
