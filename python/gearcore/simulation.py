@@ -109,7 +109,9 @@ def simulate(
         Internal Newmark steps per sample of the grid ``fs``: the accuracy (internal step
         1 / (fs substeps)). Default: :func:`default_substeps`, 1000 steps per period of the
         fastest local natural frequency (189 at fs = 20 kHz for the paper's gears: 3.78 MHz
-        internally, about 19000 steps per mesh period).
+        internally, about 19000 steps per mesh period). Under a constant torque with
+        RectangularStiffness the steps from one sample to the next are one map, composed once
+        per stiffness level, so substeps cost little time (2 s at the defaults: about 4 ms).
     model : {"elastic", "torsional"}
         The reduced one-DOF elastic mode (eq. 13) or the two-DOF torsional model (eq. 7),
         with any of the stiffness models but FourierStiffness (elastic only). They give the
