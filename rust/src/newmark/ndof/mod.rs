@@ -11,8 +11,8 @@
 //! the factor; a regular step is then one (2N x 2N) matrix-vector product that allocates
 //! nothing and is unrolled for small N (the 2-DOF torsional model). The `substeps` steps from
 //! one output sample to the next compose into one map of the same form, built once per level,
-//! so that a decimated run costs one product per sample between breakpoints. The short steps that end on breakpoints factor their own matrix, in
-//! preallocated space, and step directly.
+//! so that a decimated run costs one product per sample between breakpoints. The short steps
+//! that end on breakpoints factor their own matrix, in preallocated space, and step directly.
 //!
 //! Here: the system, its state and output, the stepper and [`integrate`]; `level` builds the
 //! maps, `hot_loop` runs them, `cholesky` holds the factorisations.
@@ -319,9 +319,7 @@ impl Stepper for NdofStepper<'_, '_> {
             if level.jump_map.is_empty() && recorder.spans_a_stride(from, to) {
                 level.build_jump(self.system, self.method, &self.mass, self.h, f, recorder.substeps);
             }
-        }
-        let level = &self.levels[self.level];
-        if self.system.force.is_constant() {
+            let level = &self.levels[self.level];
             let (x, minv_f, scratch, out) = (&mut self.x, &self.minv_f, &mut self.scratch, &mut self.out);
             if self.fused {
                 #[cfg(target_arch = "x86_64")]
