@@ -28,7 +28,7 @@ GAMMA, BETA = 0.5, 0.25
 
 def tooth_levels(defects=()):
     """Stiffness of the double- and single-contact part of each cycle of the pinion period."""
-    pinion, _ = gearcore.tooth_factors(PAIR, defects)
+    pinion, _ = gearcore.model.defects.tooth_factors(PAIR, defects)
     double = STIFFNESS.k_max * 0.5 * (np.roll(pinion, 1) + pinion)
     single = STIFFNESS.k_min * pinion
     return double, single

@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 
 import gearcore
-from gearcore import cli, defects, gear, integration, simulation, stiffness
+from gearcore import cli
+from gearcore.dynamics import integration, simulation
+from gearcore.model import defects, gear, stiffness
 
 
 @pytest.mark.parametrize("module", [gear, defects, stiffness, simulation, integration])
@@ -37,7 +39,7 @@ def test_shaft_frequencies_follow_the_tooth_ratio():
 
 def test_tooth_factors_multiply_where_defects_overlap():
     pair = gearcore.GearPair()
-    pinion, wheel = gearcore.tooth_factors(pair, [
+    pinion, wheel = gearcore.model.defects.tooth_factors(pair, [
         gearcore.LocalizedDefect("pinion", 2, 0.5),
         gearcore.DistributedDefect("pinion", severity=0.1),
         gearcore.DistributedDefect("wheel", severity=[0.2, 0.4], teeth=[0, 43]),

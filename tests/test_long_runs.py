@@ -18,7 +18,12 @@ import numpy as np
 import pytest
 
 import gearcore
-from gearcore import _validate, condition_indicators, decimation, hdf5, streaming, sweeps, welch
+from gearcore import _validate
+from gearcore.diagnosis import condition_indicators
+from gearcore.dynamics import decimation, streaming
+from gearcore.dynamics import sweeps
+from gearcore.io import hdf5
+from gearcore.signal import averaging as welch
 
 QUANTITIES = ("t", "q", "velocity", "acceleration", "stiffness", "mesh_force")
 TORSIONAL = QUANTITIES + ("theta1", "theta2", "omega1", "omega2")
@@ -111,7 +116,7 @@ def test_arguments_are_checked_when_simulate_chunks_is_called():
 def test_antialias_taps_are_scipys_decimation_filter():
     signal_ = pytest.importorskip("scipy.signal")
     for d in (2, 5, 10):
-        assert np.allclose(gearcore.antialias_taps(d), signal_.firwin(20 * d + 1, 1.0 / d, window="hamming"),
+        assert np.allclose(gearcore.dynamics.decimation.antialias_taps(d), signal_.firwin(20 * d + 1, 1.0 / d, window="hamming"),
                            rtol=0, atol=1e-15)
 
 
@@ -126,7 +131,7 @@ def test_decimated_output_is_the_filtered_full_rate_record():
     half = 10 * d
     longer = gearcore.simulate(duration=0.05 + 2 * half / full.fs, defects=CRACK, discard=0.05 - half / full.fs)
     assert longer.t[half] == pytest.approx(full.t[0], abs=1e-12)
-    reference = np.convolve(longer.q, gearcore.antialias_taps(d), mode="valid")[::d][: decimated.q.size]
+    reference = np.convolve(longer.q, gearcore.dynamics.decimation.antialias_taps(d), mode="valid")[::d][: decimated.q.size]
     assert np.allclose(decimated.q, reference, rtol=0, atol=1e-12 * np.abs(full.q).max())
     # The filter removes the content above the new Nyquist frequency that picking aliases.
     assert not np.allclose(decimated.q, picked.q, rtol=0, atol=1e-3 * full.static_deflection)
@@ -152,7 +157,7 @@ def test_welch_spectrum_of_a_run_matches_scipy_and_its_cepstrum_the_definition()
 def test_one_segment_cepstrum_is_that_of_gearcore_power_cepstrum():
     # One boxcar segment of the whole record: the Welch estimate is the periodogram.
     q = gearcore.simulate(duration=0.2, defects=CRACK).q
-    acc = gearcore.WelchAccumulator(20_000.0, gearcore.Welch(nperseg=q.size, window="boxcar"))
+    acc = gearcore.signal.averaging.WelchAccumulator(20_000.0, gearcore.Welch(nperseg=q.size, window="boxcar"))
     acc.update(q)
     tau, c = gearcore.power_cepstrum(q, fs=20_000.0)
     assert np.array_equal(acc.result().quefrency, tau)
@@ -163,7 +168,7 @@ def test_welch_accumulator_does_not_depend_on_the_chunking():
     x = np.random.default_rng(1).standard_normal(10_000)
     results = []
     for pieces in (1, 3, 997):
-        acc = gearcore.WelchAccumulator(1000.0, gearcore.Welch(nperseg=256, scaling="spectrum", window="hamming"))
+        acc = gearcore.signal.averaging.WelchAccumulator(1000.0, gearcore.Welch(nperseg=256, scaling="spectrum", window="hamming"))
         for piece in np.array_split(x, pieces):
             acc.update(piece)
         results.append(acc.result())

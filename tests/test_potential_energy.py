@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import gearcore
-from gearcore.tooth_geometry import Tooth, beam_compliances, hertz_stiffness
+from gearcore.model.tooth_geometry import Tooth, beam_compliances, hertz_stiffness
 
 PAIR = gearcore.GearPair()
 

@@ -9,7 +9,7 @@ import pytest
 
 import gearcore
 from gearcore import _gearcore
-from gearcore._chunked import _newmark_periodic_state
+from gearcore.dynamics.run import _newmark_periodic_state
 
 PAIR = gearcore.GearPair()
 MODEL = gearcore.PotentialEnergyStiffness(PAIR)

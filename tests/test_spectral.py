@@ -11,9 +11,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import gearcore
-import gearcore.cepstrum
-import gearcore.readings
-import gearcore.spectrum
+import gearcore.signal.cepstrum
+import gearcore.signal.readings
+import gearcore.signal.spectrum
 
 
 def rel_err(a, b):
@@ -319,7 +319,7 @@ def test_sideband_and_rahmonic_readings_search_around_the_expected_place():
     np.testing.assert_allclose(gearcore.order_axis([0.0, 64.5, 129.0], 2.015625), [0.0, 32.0, 64.0])
 
 
-@pytest.mark.parametrize("module", [gearcore.spectrum, gearcore.cepstrum, gearcore.readings])
+@pytest.mark.parametrize("module", [gearcore.signal.spectrum, gearcore.signal.cepstrum, gearcore.signal.readings])
 def test_docstring_examples(module):
     names = {name: getattr(gearcore, name) for name in gearcore.__all__}
     result = doctest.testmod(module, extraglobs={"np": np, **names}, optionflags=doctest.NORMALIZE_WHITESPACE)

@@ -1,4 +1,4 @@
-"""Time-synchronous average and the gear condition metrics (gearcore.synchronous)."""
+"""Time-synchronous average and the gear condition metrics (gearcore.signal.synchronous)."""
 
 import numpy as np
 import pytest

@@ -9,44 +9,61 @@ implicit Newmark. Units are SI: s, m, kg, N, N m, rad; speeds in rpm.
 """
 
 from ._gearcore import SolverError
-from .cepstrum import cepstral_edit, complex_cepstrum, inverse_complex_cepstrum, lifter, power_cepstrum, real_cepstrum
-from .decimation import antialias_taps
 from .diagnosis import Diagnosis, Indicators, diagnose, indicators
-from .defects import DistributedDefect, LocalizedDefect, tooth_factors
-from .gear import GearPair
-from .hdf5 import StoredRun, read_run
-from .integration import newmark, propagate
-from .loads import PumpTorque
-from .periodic import SteadyState, steady_state
-from .potential_energy import PotentialEnergyStiffness
-from .readings import (
+from .dynamics import (
+    SimulationResult,
+    SteadyState,
+    SweepResult,
+    grid,
+    newmark,
+    propagate,
+    simulate,
+    simulate_chunks,
+    steady_state,
+    sweep,
+)
+from .io import StoredRun, read_run
+from .model import (
+    DistributedDefect,
+    FourierStiffness,
+    GearPair,
+    LocalizedDefect,
+    MissingTooth,
+    PotentialEnergyStiffness,
+    PumpTorque,
+    RectangularStiffness,
+    ToothCrack,
+    ToothSpall,
+    mesh_stiffness,
+)
+from .signal import (
+    ConditionMetrics,
     GearFrequencies,
     PeakReading,
-    gear_frequencies,
-    order_axis,
-    rahmonic_amplitudes,
-    sideband_amplitudes,
-    strongest_period,
-)
-from .simulation import SimulationResult, default_substeps, simulate
-from .spectrum import power_spectrum, zoom_spectrum
-from .stiffness import FourierStiffness, RectangularStiffness, mesh_stiffness
-from .streaming import simulate_chunks
-from .tooth_defects import MissingTooth, ToothCrack, ToothSpall
-from .sweeps import SweepResult, grid, sweep
-from .welch import Welch, WelchAccumulator, WelchSpectrum
-from .synchronous import (
-    ConditionMetrics,
     SynchronousAverage,
+    Welch,
+    WelchSpectrum,
+    cepstral_edit,
+    complex_cepstrum,
     condition_metrics,
     difference_signal,
+    gear_frequencies,
+    inverse_complex_cepstrum,
+    lifter,
+    order_axis,
+    power_cepstrum,
+    power_spectrum,
+    rahmonic_amplitudes,
+    real_cepstrum,
     regular_signal,
     residual_signal,
+    sideband_amplitudes,
+    strongest_period,
     tsa,
+    zoom_spectrum,
 )
 
 __version__ = "0.1.0"
-
 
 
 def __getattr__(name: str):
@@ -81,13 +98,10 @@ __all__ = [
     "ToothCrack",
     "ToothSpall",
     "Welch",
-    "WelchAccumulator",
     "WelchSpectrum",
-    "antialias_taps",
     "cepstral_edit",
     "complex_cepstrum",
     "condition_metrics",
-    "default_substeps",
     "diagnose",
     "difference_signal",
     "gear_frequencies",
@@ -112,7 +126,6 @@ __all__ = [
     "steady_state",
     "strongest_period",
     "sweep",
-    "tooth_factors",
     "tsa",
     "zoom_spectrum",
 ]

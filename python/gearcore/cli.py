@@ -17,14 +17,14 @@ import sys
 from pathlib import Path
 from typing import NoReturn, Optional, Sequence
 
-from .defects import GEARS
-from .diagnosis import diagnose, indicators
-from .gear import GearPair
-from .loads import PumpTorque
+from .model.defects import GEARS
+from .diagnosis.verdict import diagnose, indicators
+from .model.gear import GearPair
+from .model.loads import PumpTorque
 from .paper import CASES, PaperSettings, paper_defects, run_paper, table
-from .records import QUANTITIES, read_record, save_npz, save_wav
-from .simulation import simulate
-from .stiffness import RectangularStiffness
+from .io.records import QUANTITIES, read_record, save_npz, save_wav
+from .dynamics.simulation import simulate
+from .model.stiffness import RectangularStiffness
 
 DEFAULT_OUT = "gearcore-paper"
 
@@ -156,7 +156,7 @@ def cmd_analyze(args: argparse.Namespace) -> int:
     if speed is None:
         print("  no --speed: gear indicators and the diagnosis need the pinion speed (rpm)")
     else:
-        from .readings import gear_frequencies
+        from .signal.readings import gear_frequencies
 
         gear = gear_frequencies(pair, speed)
         base = None

@@ -23,13 +23,13 @@ from typing import Any, Callable, Optional
 import numpy as np
 
 from . import _validate
-from .cepstrum import power_cepstrum
-from .defects import GEARS, DistributedDefect, LocalizedDefect
-from .diagnosis import diagnose
-from .gear import GearPair
-from .readings import GearFrequencies, gear_frequencies, rahmonic_amplitudes, sideband_amplitudes
-from .simulation import SimulationResult, simulate
-from .spectrum import power_spectrum
+from .signal.cepstrum import power_cepstrum
+from .model.defects import GEARS, DistributedDefect, LocalizedDefect
+from .diagnosis.verdict import diagnose
+from .model.gear import GearPair
+from .signal.readings import GearFrequencies, gear_frequencies, rahmonic_amplitudes, sideband_amplitudes
+from .dynamics.simulation import SimulationResult, simulate
+from .signal.spectrum import power_spectrum
 
 CASES = ("healthy", "localised", "distributed_some", "distributed_all")
 TITLES = {

@@ -28,10 +28,10 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from . import _validate
-from .cepstrum import power_cepstrum
-from .readings import GearFrequencies
-from .simulation import SimulationResult
-from .spectrum import power_spectrum, zoom_spectrum
+from .signal.cepstrum import power_cepstrum
+from .signal.readings import GearFrequencies
+from .dynamics.simulation import SimulationResult
+from .signal.spectrum import power_spectrum, zoom_spectrum
 
 #: Colours of the marked families (matplotlib's tab palette).
 COLOURS = {"mesh": "tab:red", "sideband": "tab:green", "pinion": "tab:purple", "wheel": "tab:orange"}
@@ -270,7 +270,7 @@ def plot_overlay(healthy: Any, defect: Any, fs: float, gear: Optional[GearFreque
 
 
 def _potential_energy(model: Any) -> Any:
-    from .potential_energy import PotentialEnergyStiffness
+    from .model.potential_energy import PotentialEnergyStiffness
 
     if not isinstance(model, PotentialEnergyStiffness):
         raise TypeError(f"model: expected a PotentialEnergyStiffness, got {type(model).__name__}")
@@ -320,7 +320,7 @@ def plot_crack_reduction(model: Any, fractions: Any = None, angle: float = 45.0,
     >>> ax.get_xlabel()
     'crack depth, % of the tooth thickness'
     """
-    from .tooth_defects import ToothCrack
+    from .model.tooth_defects import ToothCrack
 
     model, ax = _potential_energy(model), _axes(ax)
     fractions = np.linspace(0.05, 0.5, 10) if fractions is None else _validate.float_array("fractions", fractions, 1)

@@ -13,7 +13,7 @@ from typing import Iterable, Union
 
 import numpy as np
 
-from . import _gearcore, _validate
+from .. import _gearcore, _validate
 from .defects import Defect, tooth_factors
 from .gear import GearPair
 

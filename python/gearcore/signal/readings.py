@@ -16,8 +16,9 @@ from typing import Any, Iterable, Optional
 
 import numpy as np
 
-from . import _signals, _validate
-from .gear import GearPair
+from . import _signals
+from .. import _validate
+from ..model.gear import GearPair
 
 
 @dataclass(frozen=True)

@@ -15,10 +15,10 @@ from typing import Any
 
 import numpy as np
 
-from .defects import DistributedDefect, LocalizedDefect
-from .gear import GearPair
-from .stiffness import FourierStiffness, RectangularStiffness
-from .welch import Welch
+from ..model.defects import DistributedDefect, LocalizedDefect
+from ..model.gear import GearPair
+from ..model.stiffness import FourierStiffness, RectangularStiffness
+from ..signal.averaging import Welch
 
 _TYPES = {cls.__name__: cls for cls in (GearPair, RectangularStiffness, FourierStiffness, LocalizedDefect,
                                         DistributedDefect, Welch)}

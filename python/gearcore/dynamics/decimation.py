@@ -25,7 +25,7 @@ from typing import Optional
 
 import numpy as np
 
-from . import _validate
+from .. import _validate
 
 #: Half-length of the filter in output periods: 20 D + 1 taps, as scipy.signal.decimate.
 HALF_WIDTH_PERIODS = 10

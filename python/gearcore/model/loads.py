@@ -21,7 +21,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from . import _validate
+from .. import _validate
 from .gear import GearPair
 
 

@@ -7,7 +7,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Optional
 
-from . import _validate
+from .. import _validate
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ Damping (MODEL.md section 3), with ratio zeta and the mean stiffness k_m:
 ``"proportional"``: c(t) = mu k(t), mu = 2 zeta sqrt(m_e / k_m);
 ``"constant"``: c = 2 zeta sqrt(k_m m_e).
 
-The run advances in chunks of about 0.1 s of computing (:mod:`gearcore.streaming`), so that a
+The run advances in chunks of about 0.1 s of computing (:mod:`gearcore.dynamics.streaming`), so that a
 Ctrl-C stops it and a progress bar moves; the chunking does not change a bit of the result.
 """
 
@@ -22,14 +22,14 @@ from __future__ import annotations
 import os
 from typing import Mapping, Optional, Sequence, Union, overload
 
-from ._chunked import DISCARDED_TIME_CONSTANTS, STEPS_PER_NATURAL_PERIOD, ChunkedRun, Torque, default_substeps
-from .defects import Defect
-from .gear import GearPair
-from .hdf5 import StoredRun, write_run
+from .run import DISCARDED_TIME_CONSTANTS, STEPS_PER_NATURAL_PERIOD, ChunkedRun, Torque, default_substeps
+from ..model.defects import Defect
+from ..model.gear import GearPair
+from ..io.hdf5 import StoredRun, write_run
 from .result import SimulationResult
-from .stiffness import RectangularStiffness, Stiffness
+from ..model.stiffness import RectangularStiffness, Stiffness
 from .streaming import Stream, accumulator_for, run_in_memory
-from .welch import Welch
+from ..signal.averaging import Welch
 
 __all__ = ["DISCARDED_TIME_CONSTANTS", "STEPS_PER_NATURAL_PERIOD", "SimulationResult", "default_substeps", "simulate"]
 
@@ -153,7 +153,7 @@ def simulate(
     antialias : bool
         Filter before decimating (default): a centred 20 decimate + 1 tap Hamming FIR with
         cut-off at the output Nyquist frequency, as scipy.signal.decimate(ftype="fir"), with
-        no delay (:mod:`gearcore.decimation`). The stiffness is picked, not filtered.
+        no delay (:mod:`gearcore.dynamics.decimation`). The stiffness is picked, not filtered.
     noise : mapping, optional
         Additive white Gaussian measurement noise: standard deviation per quantity in its unit,
         e.g. ``{"q": 1e-7, "acceleration": 5.0}``, added at the output rate.
@@ -161,10 +161,10 @@ def simulate(
         Seed of the noise; without one, fresh entropy is drawn and recorded in the result.
     spectrum : Welch, optional
         Accumulate a Welch power spectrum and its power cepstrum of ``spectrum.signal`` during
-        the run (:mod:`gearcore.welch`), in ``result.spectrum``.
+        the run (:mod:`gearcore.signal.averaging`), in ``result.spectrum``.
     out : str or PathLike, optional
         Stream the record to this HDF5 file (h5py; an existing file is replaced) instead of memory, in constant memory
-        whatever the duration (:mod:`gearcore.hdf5`); then return a :class:`StoredRun`.
+        whatever the duration (:mod:`gearcore.io.hdf5`); then return a :class:`StoredRun`.
     progress : bool
         Show a tqdm progress bar, updated once per chunk (about 0.1 s).
 

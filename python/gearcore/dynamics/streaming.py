@@ -3,8 +3,8 @@
 :func:`simulate_chunks` yields the record of :func:`gearcore.simulate` chunk by chunk; the
 concatenated chunks are bit for bit the arrays of one ``simulate`` call with the same
 arguments, whatever the chunk sizes. Per chunk: the kernels advance from their state
-(:mod:`gearcore._chunked`), the output is decimated (:mod:`gearcore.decimation`), then the
-measurement noise is added (:mod:`gearcore.noise`). The memory used is that of one chunk.
+(:mod:`gearcore.dynamics.run`), the output is decimated (:mod:`gearcore.dynamics.decimation`), then the
+measurement noise is added (:mod:`gearcore.dynamics.noise`). The memory used is that of one chunk.
 """
 
 from __future__ import annotations
@@ -13,16 +13,16 @@ from typing import Iterator, Mapping, Optional, Sequence
 
 import numpy as np
 
-from . import _gearcore, _validate
-from ._chunked import ChunkedRun, ChunkSizer, Torque
-from ._progress import progress_bar
+from .. import _gearcore, _validate
+from .run import ChunkedRun, ChunkSizer, Torque
+from .._progress import progress_bar
 from .decimation import HALF_WIDTH_PERIODS, Decimator
-from .defects import Defect
-from .gear import GearPair
+from ..model.defects import Defect
+from ..model.gear import GearPair
 from .noise import MeasurementNoise, check_noise, resolve_seed
 from .result import SimulationResult
-from .stiffness import RectangularStiffness, Stiffness
-from .welch import Welch, WelchAccumulator, WelchSpectrum
+from ..model.stiffness import RectangularStiffness, Stiffness
+from ..signal.averaging import Welch, WelchAccumulator, WelchSpectrum
 
 
 class Stream:

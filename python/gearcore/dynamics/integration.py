@@ -7,7 +7,7 @@ from typing import Union
 
 import numpy as np
 
-from . import _gearcore, _validate
+from .. import _gearcore, _validate
 
 ArrayLike = Union[float, np.ndarray]
 

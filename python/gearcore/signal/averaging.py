@@ -1,6 +1,6 @@
 """Welch-averaged power spectrum accumulated while a run streams, and its power cepstrum.
 
-Conventions of scipy.signal.welch (so that results compare with it): segments of ``nperseg``
+Conventions of scipy.signal.averaging (so that results compare with it): segments of ``nperseg``
 samples every ``nperseg - noverlap``, each with its mean removed (detrend="constant"),
 multiplied by a periodic window w, transformed by a real FFT; the one-sided estimate
 averages |X|^2 over the segments and scales it by
@@ -27,7 +27,7 @@ from typing import Optional
 
 import numpy as np
 
-from . import _validate
+from .. import _validate
 from .cepstrum import POWER_FLOOR
 
 #: Windows available without scipy, periodic as scipy.signal.get_window gives them.
@@ -206,7 +206,7 @@ class WelchAccumulator:
         return p
 
     def spectrum(self) -> tuple[np.ndarray, np.ndarray]:
-        """(f in Hz, one-sided estimate), as scipy.signal.welch returns them."""
+        """(f in Hz, one-sided estimate), as scipy.signal.averaging returns them."""
         return np.fft.rfftfreq(self.settings.nperseg, 1.0 / self.fs), self.pxx()
 
     def result(self) -> WelchSpectrum:

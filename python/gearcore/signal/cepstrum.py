@@ -34,7 +34,8 @@ from typing import Any, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from . import _gearcore, _signals, _validate
+from .. import _gearcore, _validate
+from . import _signals
 from ._signals import DetrendSpec, WindowSpec
 
 #: Default floor of the power cepstrum, a fraction of the largest bin of S (160 dB).

@@ -15,12 +15,12 @@ from typing import Any, Callable, Optional, Sequence, Union
 
 import numpy as np
 
-from . import _gearcore, _validate
-from .defects import Defect, DistributedDefect, LocalizedDefect, tooth_factors
-from .gear import GearPair
-from .potential_energy import PotentialEnergyStiffness
-from .stiffness import FourierStiffness, RectangularStiffness, Stiffness
-from .tooth_defects import GEOMETRIC
+from .. import _gearcore, _validate
+from ..model.defects import Defect, DistributedDefect, LocalizedDefect, tooth_factors
+from ..model.gear import GearPair
+from ..model.potential_energy import PotentialEnergyStiffness
+from ..model.stiffness import FourierStiffness, RectangularStiffness, Stiffness
+from ..model.tooth_defects import GEOMETRIC
 
 Torque = Union[float, Callable[[np.ndarray], np.ndarray]]
 

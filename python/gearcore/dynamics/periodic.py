@@ -17,11 +17,11 @@ from typing import Sequence
 
 import numpy as np
 
-from . import _gearcore, _validate
-from ._chunked import damping_coefficients
-from .defects import Defect
-from .gear import GearPair
-from .stiffness import RectangularStiffness
+from .. import _gearcore, _validate
+from .run import damping_coefficients
+from ..model.defects import Defect
+from ..model.gear import GearPair
+from ..model.stiffness import RectangularStiffness
 
 
 @dataclass(frozen=True)

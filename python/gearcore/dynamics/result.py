@@ -8,9 +8,9 @@ from typing import Any, Optional
 
 import numpy as np
 
-from .gear import GearPair
-from .stiffness import Stiffness
-from .welch import WelchSpectrum
+from ..model.gear import GearPair
+from ..model.stiffness import Stiffness
+from ..signal.averaging import WelchSpectrum
 
 
 @dataclass(frozen=True)

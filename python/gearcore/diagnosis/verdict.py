@@ -48,11 +48,11 @@ from typing import Any, Optional, Union
 
 import numpy as np
 
-from . import _validate
-from .cepstrum import power_cepstrum
-from .gear import GearPair
-from .readings import gear_frequencies, rahmonic_amplitudes, sideband_amplitudes
-from .spectrum import power_spectrum
+from .. import _validate
+from ..signal.cepstrum import power_cepstrum
+from ..model.gear import GearPair
+from ..signal.readings import gear_frequencies, rahmonic_amplitudes, sideband_amplitudes
+from ..signal.spectrum import power_spectrum
 
 SIDEBAND_RATIO = 3e-5
 BASELINE_FACTOR = 10.0

@@ -20,7 +20,8 @@ from typing import Any, Optional
 
 import numpy as np
 
-from . import _gearcore, _signals, _validate
+from .. import _gearcore, _validate
+from . import _signals
 from ._signals import DetrendSpec, WindowSpec
 
 

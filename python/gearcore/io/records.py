@@ -19,7 +19,7 @@ from typing import Any, Optional, Union
 
 import numpy as np
 
-from .simulation import SimulationResult
+from ..dynamics.result import SimulationResult
 
 QUANTITIES = ("q", "velocity", "acceleration", "stiffness", "mesh_force")
 

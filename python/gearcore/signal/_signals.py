@@ -13,7 +13,7 @@ from typing import Any, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from . import _validate
+from .. import _validate
 
 WindowSpec = Union[None, str, Tuple[str, float], Sequence[float], np.ndarray]
 DetrendSpec = Union[str, bool, None]

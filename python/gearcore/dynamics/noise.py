@@ -12,7 +12,7 @@ from typing import Any, Mapping, Optional
 
 import numpy as np
 
-from . import _validate
+from .. import _validate
 
 #: Quantities that may carry measurement noise (the stiffness and time do not).
 NOISY = ("q", "velocity", "acceleration", "mesh_force", "theta1", "theta2", "omega1", "omega2")

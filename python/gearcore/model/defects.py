@@ -13,7 +13,7 @@ from typing import Iterable, Optional, Sequence, Union
 
 import numpy as np
 
-from . import _validate
+from .. import _validate
 from .gear import GearPair
 
 GEARS = ("pinion", "wheel")

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from . import _validate
+from .. import _validate
 
 #: Mesh harmonics whose power is reported by default.
 HARMONICS = 3

@@ -26,11 +26,11 @@ from typing import Any, Optional, Union
 
 import numpy as np
 
-from . import _params
-from ._chunked import UNITS
-from ._progress import interrupt_deferred
-from .result import SimulationResult
-from .welch import Welch, WelchAccumulator, WelchSpectrum
+from .parameters import rebuild, to_json
+from ..dynamics.run import UNITS
+from .._progress import interrupt_deferred
+from ..dynamics.result import SimulationResult
+from ..signal.averaging import Welch, WelchAccumulator, WelchSpectrum
 
 PathLike = Union[str, "os.PathLike[str]"]
 #: Rows per HDF5 chunk: 256 kB per dataset, large enough for fast appends.
@@ -72,15 +72,15 @@ class StoredRun:
 
 def write_run(path: PathLike, stream: Any, accumulator: Optional[WelchAccumulator], parameters: dict,
               progress: bool) -> StoredRun:
-    """Run ``stream`` (a :class:`gearcore.streaming.Stream`) into an HDF5 file at ``path``."""
+    """Run ``stream`` (a :class:`gearcore.dynamics.streaming.Stream`) into an HDF5 file at ``path``."""
     h5py = _h5py()
-    from . import __version__
+    from .. import __version__
 
     path = os.fspath(path)
     run = stream.run
     names = ("t",) + stream.names
     with h5py.File(path, "w") as f:
-        attrs = dict(format="gearcore-run", gearcore_version=__version__, parameters=_params.to_json(parameters),
+        attrs = dict(format="gearcore-run", gearcore_version=__version__, parameters=to_json(parameters),
                      fs=stream.fs, substeps=run.substeps, decimate=stream.decimate, antialias=stream.antialias,
                      discard=run.n_discard / run.fs, static_deflection=run.static_deflection,
                      mesh_frequency=run.pair.mesh_frequency(run.speed_rpm), model=run.model,
@@ -127,7 +127,7 @@ def _write_spectrum(f: Any, spectrum: WelchSpectrum) -> None:
         group[name] = getattr(spectrum, name)
     group["f"].attrs["units"] = "Hz"
     group["quefrency"].attrs["units"] = "s"
-    group.attrs["settings"] = _params.to_json(spectrum.settings)
+    group.attrs["settings"] = to_json(spectrum.settings)
     group.attrs["segments"] = spectrum.segments
 
 
@@ -157,11 +157,11 @@ def read_run(path: PathLike) -> SimulationResult:
             raise ValueError(f"path: {os.fspath(path)!r} is not a gearcore run file")
         n = int(f.attrs["n_samples"])
         arrays = {name: f[name][:n] for name in ("t",) + tuple(UNITS) if name in f}
-        p = _params.rebuild(json.loads(f.attrs["parameters"]))
+        p = rebuild(json.loads(f.attrs["parameters"]))
         spectrum = None
         if "spectrum" in f:
             g = f["spectrum"]
-            settings = _params.rebuild(json.loads(g.attrs["settings"]))
+            settings = rebuild(json.loads(g.attrs["settings"]))
             assert isinstance(settings, Welch)
             spectrum = WelchSpectrum(f=g["f"][:], pxx=g["pxx"][:], quefrency=g["quefrency"][:],
                                      cepstrum=g["cepstrum"][:], segments=int(g.attrs["segments"]), settings=settings)

@@ -24,7 +24,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from . import _params
+from .parameters import plain, to_json
 
 FORMAT = "gearcore-sweep"
 #: Name prefix of files being written; left behind only by a killed writer.
@@ -33,7 +33,7 @@ PARTIAL_PREFIX = ".partial-"
 
 def case_id(parameters: Mapping[str, Any]) -> str:
     """16 hex digits of the SHA-256 of the case's canonical JSON."""
-    return hashlib.sha256(_params.to_json(dict(parameters)).encode()).hexdigest()[:16]
+    return hashlib.sha256(to_json(dict(parameters)).encode()).hexdigest()[:16]
 
 
 def _atomic_write(path: str, write: Any) -> None:
@@ -65,10 +65,10 @@ class SweepStore:
 
     def write_manifest(self, settings: Mapping[str, Any], cases: list[dict[str, Any]]) -> None:
         """Record the sweep; refuse a directory holding a sweep with other settings."""
-        from . import __version__
+        from .. import __version__
 
         path = os.path.join(self.root, "manifest.json")
-        settings_json = _params.plain(dict(settings))
+        settings_json = plain(dict(settings))
         if os.path.exists(path):
             with open(path) as f:
                 previous = json.load(f)
@@ -78,7 +78,7 @@ class SweepStore:
                 raise ValueError(f"out: {self.root!r} holds a sweep with other settings "
                                  f"({previous.get('settings')}); use another directory")
         manifest = {"format": FORMAT, "gearcore_version": __version__, "settings": settings_json,
-                    "cases": [{"id": c["id"], "index": c["index"], "parameters": _params.plain(c["parameters"]),
+                    "cases": [{"id": c["id"], "index": c["index"], "parameters": plain(c["parameters"]),
                                "label": c["label"], "seed": c["seed"]} for c in cases]}
         text = json.dumps(manifest, indent=1).encode()
         _atomic_write(path, lambda f: f.write(text))
@@ -91,13 +91,13 @@ class SweepStore:
 
     def save(self, case: Mapping[str, Any], outcome: Mapping[str, Any]) -> None:
         """Write a finished case (and forget an earlier failure of it)."""
-        from . import __version__
+        from .. import __version__
 
         arrays: dict[str, Any] = {f"indicator/{k}": np.float64(v) for k, v in outcome["indicators"].items()}
         arrays.update({f"signal/{k}": v for k, v in outcome.get("signals", {}).items()})
         for k, v in (outcome.get("spectrum") or {}).items():
             arrays[f"spectrum/{k}"] = v
-        arrays.update(parameters=np.array(_params.to_json(case["parameters"])), label=np.array(case["label"]),
+        arrays.update(parameters=np.array(to_json(case["parameters"])), label=np.array(case["label"]),
                       seed=np.int64(case["seed"]), gearcore_version=np.array(__version__),
                       seconds=np.float64(outcome["seconds"]))
         _atomic_write(self._case_path(case["id"]), lambda f: np.savez(f, **arrays))
@@ -106,7 +106,7 @@ class SweepStore:
             os.unlink(error)
 
     def save_failure(self, case: Mapping[str, Any], outcome: Mapping[str, Any]) -> None:
-        text = json.dumps({"id": case["id"], "parameters": _params.plain(case["parameters"]), "label": case["label"],
+        text = json.dumps({"id": case["id"], "parameters": plain(case["parameters"]), "label": case["label"],
                            "error": outcome["error"], "traceback": outcome["traceback"]}, indent=1).encode()
         _atomic_write(os.path.join(self.cases_dir, f"{case['id']}.error.json"), lambda f: f.write(text))
 

@@ -2,7 +2,7 @@
 
 One tooth pair in contact is a chain of springs along the line of action: the Hertzian contact,
 and for each tooth its bending, shear, axial and fillet-foundation compliances
-(:mod:`gearcore.tooth_geometry`), so ``1/k_pair = 1/k_h + sum over both teeth of (1/k_b + 1/k_s
+(:mod:`gearcore.model.tooth_geometry`), so ``1/k_pair = 1/k_h + sum over both teeth of (1/k_b + 1/k_s
 + 1/k_a + 1/k_f)``. Pairs in contact act in parallel. The path of contact runs from where the
 wheel's tip circle cuts the line of action to where the pinion's does; its length over the base
 pitch p_b = 2 pi r_b1 / z1 is the contact ratio eps, and the contact position s (mesh periods,
@@ -11,7 +11,7 @@ base tangent point (``l2 = C sin alpha0 - l1`` on the wheel). Pair n enters at n
 jumps fall at n T_e (a pair enters) and (n + eps - 1) T_e (one leaves), as for the rectangular
 wave, whose per-tooth interface this model keeps: severity factors of
 :class:`~gearcore.LocalizedDefect` / :class:`~gearcore.DistributedDefect` scale a tooth's pairs,
-and the geometric defects of :mod:`gearcore.tooth_defects` change the tooth itself.
+and the geometric defects of :mod:`gearcore.model.tooth_defects` change the tooth itself.
 
 The integrals are evaluated once per distinct tooth, on ``samples`` contact positions, and the
 Rust core interpolates the tabulated pair curves at every integration step
@@ -26,7 +26,7 @@ from typing import Iterable, Optional, Sequence
 
 import numpy as np
 
-from . import _gearcore, _validate
+from .. import _gearcore, _validate
 from .defects import DistributedDefect, LocalizedDefect
 from .gear import GearPair
 from .tooth_defects import GEOMETRIC, MissingTooth, ToothCrack, ToothSpall
@@ -56,7 +56,7 @@ class PotentialEnergyStiffness:
     bore_ratio : float
         Bore radius over root radius r_int / r_f of both gears, for the fillet term, in (0, 1).
     root : {"base_circle", "root_circle"}
-        Where each tooth beam is fixed (:attr:`gearcore.tooth_geometry.Tooth.start`).
+        Where each tooth beam is fixed (:attr:`gearcore.model.tooth_geometry.Tooth.start`).
     samples : int
         Contact positions tabulated over the path (>= 16).
 

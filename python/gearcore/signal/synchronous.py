@@ -44,7 +44,7 @@ from typing import Any, Optional
 
 import numpy as np
 
-from . import _validate
+from .. import _validate
 from .cepstrum import power_cepstrum
 from .readings import strongest_period
 

@@ -1,6 +1,6 @@
 """Geometric tooth defects for the potential-energy stiffness: a root crack, a spall, a missing
 tooth. Each changes the sections or the contact width of one tooth; the energy integrals of
-:mod:`gearcore.tooth_geometry` then give its stiffness, so the effect follows from the size.
+:mod:`gearcore.model.tooth_geometry` then give its stiffness, so the effect follows from the size.
 
 * :class:`ToothCrack` (Tian 2004; Chaari, Fakhfakh and Haddar 2009): a straight crack of
   length q (m) from the root of the loaded flank, at ``angle`` nu (degrees) to the centre line.
@@ -27,7 +27,7 @@ from typing import Union
 
 import numpy as np
 
-from . import _validate
+from .. import _validate
 from .tooth_geometry import Section, Tooth
 
 GEARS = ("pinion", "wheel")

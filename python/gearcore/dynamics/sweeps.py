@@ -5,7 +5,7 @@ A case is a mapping of :func:`gearcore.simulate` arguments (``speed_rpm``, ``tor
 ``tooth``, ``gear`` ("pinion" or "wheel") and ``defect`` ("localized", the default, a
 ``DistributedDefect`` on all teeth for "distributed", or ``DistributedDefect.half_sine`` from
 ``tooth`` for "half_sine"); severity 0 means healthy. ``label`` names the case (default: its
-defect). Each case gives the condition indicators (:mod:`gearcore.condition_indicators`) of its record, and optionally time
+defect). Each case gives the condition indicators (:mod:`gearcore.diagnosis.condition_indicators`) of its record, and optionally time
 histories (``signals``) and a Welch spectrum.
 
 Local runs use threads: the kernels release the GIL and hold it for none of the integration,
@@ -29,13 +29,14 @@ from typing import Any, Iterable, Mapping, Optional, Sequence
 
 import numpy as np
 
-from . import _params, _validate
-from ._progress import progress_bar
-from .defects import DistributedDefect, LocalizedDefect
-from .condition_indicators import indicators
+from ..io.parameters import to_json
+from .. import _validate
+from .._progress import progress_bar
+from ..model.defects import DistributedDefect, LocalizedDefect
+from ..diagnosis.condition_indicators import indicators
 from .simulation import simulate
-from .sweep_store import SweepStore, case_id
-from .welch import Welch
+from ..io.sweep_store import SweepStore, case_id
+from ..signal.averaging import Welch
 
 #: simulate() arguments a case may set.
 SIMULATE_KEYS = ("pair", "stiffness", "defects", "speed_rpm", "torque", "damping_ratio", "damping", "duration", "fs",
@@ -176,7 +177,7 @@ class SweepResult:
             if numeric:
                 columns[name] = np.array([np.nan if v is None else float(v) for v in values])
             else:
-                columns[name] = np.array([v if isinstance(v, str) else _params.to_json(v) for v in values])
+                columns[name] = np.array([v if isinstance(v, str) else to_json(v) for v in values])
         for name in indicator_names:
             columns[name] = np.array([self.outcomes[c["id"]].get("indicators", {}).get(name, np.nan)
                                       for c in self.cases], dtype=float)
@@ -218,7 +219,7 @@ def sweep(
     client : dask.distributed.Client, optional
         Run on this Dask cluster instead (then leave ``workers`` unset).
     out : str or PathLike, optional
-        Directory of the sweep (:mod:`gearcore.sweep_store`). A finished case found there is
+        Directory of the sweep (:mod:`gearcore.io.sweep_store`). A finished case found there is
         read back, never recomputed; failed cases are tried again.
     seed : int
         Seed from which each case's noise seed is derived (from its id, so it does not

@@ -1,0 +1,22 @@
+"""The gear pair in motion: simulated runs (in memory, in chunks, to a file), the periodic
+steady state, sweeps of many runs, and Newmark / exact integration of users' own models."""
+
+from .integration import newmark, propagate
+from .periodic import SteadyState, steady_state
+from .result import SimulationResult
+from .simulation import simulate
+from .streaming import simulate_chunks
+from .sweeps import SweepResult, grid, sweep
+
+__all__ = [
+    "SimulationResult",
+    "SteadyState",
+    "SweepResult",
+    "grid",
+    "newmark",
+    "propagate",
+    "simulate",
+    "simulate_chunks",
+    "steady_state",
+    "sweep",
+]

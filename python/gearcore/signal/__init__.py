@@ -1,0 +1,52 @@
+"""Signal analysis in scipy.signal's shape (signal first, ``fs=``, ``axis=-1``, the abscissa
+returned first): spectra, cepstra, Welch averaging, time-synchronous averaging, and readings
+of a gear pair's lines (sidebands, rahmonics, orders)."""
+
+from .cepstrum import cepstral_edit, complex_cepstrum, inverse_complex_cepstrum, lifter, power_cepstrum, real_cepstrum
+from .readings import (
+    GearFrequencies,
+    PeakReading,
+    gear_frequencies,
+    order_axis,
+    rahmonic_amplitudes,
+    sideband_amplitudes,
+    strongest_period,
+)
+from .spectrum import power_spectrum, zoom_spectrum
+from .synchronous import (
+    ConditionMetrics,
+    SynchronousAverage,
+    condition_metrics,
+    difference_signal,
+    regular_signal,
+    residual_signal,
+    tsa,
+)
+from .averaging import Welch, WelchSpectrum
+
+__all__ = [
+    "ConditionMetrics",
+    "GearFrequencies",
+    "PeakReading",
+    "SynchronousAverage",
+    "Welch",
+    "WelchSpectrum",
+    "cepstral_edit",
+    "complex_cepstrum",
+    "condition_metrics",
+    "difference_signal",
+    "gear_frequencies",
+    "inverse_complex_cepstrum",
+    "lifter",
+    "order_axis",
+    "power_cepstrum",
+    "power_spectrum",
+    "rahmonic_amplitudes",
+    "real_cepstrum",
+    "regular_signal",
+    "residual_signal",
+    "sideband_amplitudes",
+    "strongest_period",
+    "tsa",
+    "zoom_spectrum",
+]
