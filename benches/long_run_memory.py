@@ -38,7 +38,7 @@ def main() -> None:
         elapsed = time.perf_counter() - start
         after = peak_rss_mb()
         result = stored.load()
-    steps = result.substeps * round((args.duration + result.discard) * result.fs * result.decimate)
+    steps = result.solver.substeps * round((args.duration + result.record.discard) * result.fs * result.record.decimate)
     print(f"{steps:.3e} internal steps in {elapsed:.2f} s; {stored.n_samples} samples at {stored.fs:g} Hz; "
           f"peak RSS {before:.0f} MB after import, {after:.0f} MB after the run")
 

@@ -58,17 +58,17 @@ def test_simulate_result_shapes_times_and_parameters():
     r = gearcore.simulate(duration=0.05, fs=10_000.0)
     assert r.q.shape == r.t.shape == r.velocity.shape == r.acceleration.shape == r.stiffness.shape == (500,)
     assert np.allclose(np.diff(r.t), 1e-4)
-    assert r.t[0] == pytest.approx(r.discard) and r.discard > 0.02
+    assert r.t[0] == pytest.approx(r.record.discard) and r.record.discard > 0.02
     assert set(np.unique(r.stiffness)) == {3e7, 6e7}
-    assert r.theta1 is None and r.model == "elastic"
+    assert r.theta1 is None and r.case.model == "elastic"
     assert r.static_deflection == pytest.approx(20.0 / gearcore.GearPair().base_radius1 / 4.98e7)
-    expected_force = r.stiffness * r.q + 2 * 0.05 * math.sqrt(r.pair.equivalent_mass / 4.98e7) * r.stiffness * r.velocity
+    expected_force = r.stiffness * r.q + 2 * 0.05 * math.sqrt(r.case.pair.equivalent_mass / 4.98e7) * r.stiffness * r.velocity
     assert np.allclose(r.mesh_force, expected_force, rtol=1e-12)
 
 
 def test_torsional_result_has_the_angles_and_their_rates():
     r = gearcore.simulate(duration=0.01, model="torsional", substeps=20)
-    pair = r.pair
+    pair = r.case.pair
     assert r.theta1 is not None and r.theta2 is not None and r.omega1 is not None and r.omega2 is not None
     assert np.allclose(pair.base_radius1 * r.theta1 + pair.base_radius2 * r.theta2, r.q, rtol=0, atol=1e-18)
     assert np.allclose(pair.base_radius1 * r.omega1 + pair.base_radius2 * r.omega2, r.velocity, rtol=0, atol=1e-15)

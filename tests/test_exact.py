@@ -14,13 +14,13 @@ import gearcore
 
 def solve_ivp_reference(result: gearcore.SimulationResult, timeline) -> np.ndarray:
     """q at result.t by DOP853 at rtol 1e-13, one call per constant-stiffness segment."""
-    pair, k_m = result.pair, result.stiffness_model.mean
+    pair, k_m = result.case.pair, result.case.stiffness.mean
     m = pair.equivalent_mass
-    force = result.torque / pair.base_radius1
-    if result.damping == "proportional":
-        c_of = lambda k: 2 * result.damping_ratio * math.sqrt(m / k_m) * k  # noqa: E731
+    force = result.case.torque / pair.base_radius1
+    if result.case.damping == "proportional":
+        c_of = lambda k: 2 * result.case.damping_ratio * math.sqrt(m / k_m) * k  # noqa: E731
     else:
-        c_of = lambda k: 2 * result.damping_ratio * math.sqrt(k_m * m)  # noqa: E731
+        c_of = lambda k: 2 * result.case.damping_ratio * math.sqrt(k_m * m)  # noqa: E731
     t_end = result.t[-1]
     y = np.array([force / timeline.stiffness_at(np.zeros(1))[0], 0.0])
     q = np.full(result.t.size, np.nan)
@@ -44,7 +44,7 @@ def solve_ivp_reference(result: gearcore.SimulationResult, timeline) -> np.ndarr
                                      (gearcore.DistributedDefect("wheel", severity=0.1),)], ids=["healthy", "crack", "wear"])
 def test_exact_method_matches_solve_ivp_to_1e_10_of_the_static_deflection(defects, damping):
     result = gearcore.simulate(defects=defects, damping=damping, method="exact", duration=0.03, discard=0.0)
-    timeline = result.stiffness_model.timeline(result.pair, result.speed_rpm, defects)
+    timeline = result.case.stiffness.timeline(result.case.pair, result.case.speed_rpm, defects)
     reference = solve_ivp_reference(result, timeline)
     error = np.abs(result.q - reference).max() / result.static_deflection
     assert error < 1e-10, f"{error:.2e}"
@@ -52,7 +52,7 @@ def test_exact_method_matches_solve_ivp_to_1e_10_of_the_static_deflection(defect
 
 def test_exact_method_is_one_step_per_sample_by_default_and_newmark_converges_to_it():
     exact = gearcore.simulate(method="exact", duration=0.1)
-    assert exact.substeps == 1
+    assert exact.solver.substeps == 1
     errors = [np.abs(gearcore.simulate(duration=0.1, substeps=s).q - exact.q).max() / exact.static_deflection
               for s in (10, 20, 40)]
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
@@ -131,7 +131,7 @@ def test_exact_runs_cut_into_chunks_equal_one_run_bit_for_bit():
 
 def test_the_result_says_how_it_was_computed(tmp_path):
     result = gearcore.simulate(method="exact", start="periodic", duration=0.01)
-    assert (result.method, result.start) == ("exact", "periodic")
+    assert (result.solver.method, result.solver.start) == ("exact", "periodic")
     pytest.importorskip("h5py")
     stored = gearcore.simulate(method="exact", duration=0.01, out=tmp_path / "run.h5")
-    assert gearcore.read_run(stored.path).method == "exact"
+    assert gearcore.read_run(stored.path).solver.method == "exact"

@@ -94,7 +94,7 @@ def test_smooth_stiffness_runs_chunked_equal_one_run_to_rounding(stiffness):
 def test_chunks_carry_the_run_parameters_and_their_times():
     chunks = list(gearcore.simulate_chunks(duration=0.01, fs=10_000.0, chunk_samples=30, decimate=2))
     assert [c.q.size for c in chunks] == [30, 20]
-    assert all(c.fs == 5000.0 and c.decimate == 2 and c.antialias for c in chunks)
+    assert all(c.fs == 5000.0 and c.record.decimate == 2 and c.record.antialias for c in chunks)
     assert chunks[1].t[0] == pytest.approx(chunks[0].t[-1] + 2e-4, abs=1e-12)
 
 
@@ -204,8 +204,8 @@ def test_noise_is_reproducible_per_seed_and_has_the_requested_level():
     assert np.array_equal(a.acceleration, clean.acceleration)
     assert np.std(a.q - clean.q) == pytest.approx(2e-7, rel=0.05)
     unseeded = gearcore.simulate(**kwargs, noise={"q": 2e-7})
-    assert unseeded.seed is not None
-    assert np.array_equal(gearcore.simulate(**kwargs, noise={"q": 2e-7}, seed=unseeded.seed).q, unseeded.q)
+    assert unseeded.record.seed is not None
+    assert np.array_equal(gearcore.simulate(**kwargs, noise={"q": 2e-7}, seed=unseeded.record.seed).q, unseeded.q)
 
 
 def test_in_memory_result_larger_than_memory_is_refused_with_advice(monkeypatch, tmp_path):
@@ -227,13 +227,15 @@ def test_hdf5_file_holds_the_record_units_and_parameters(tmp_path):
         assert f.attrs["complete"] and f.attrs["n_samples"] == memory.q.size == stored.n_samples
         assert f["q"].attrs["units"] == "m" and f["omega1"].attrs["units"] == "rad/s" and f["t"].attrs["units"] == "s"
         assert f["q"].maxshape == (None,) and f["q"].chunks is not None
-        parameters = json.loads(f.attrs["parameters"])
-        assert parameters["defects"][0] == {"type": "LocalizedDefect", "gear": "pinion", "tooth": 3, "severity": 0.3}
-        assert f.attrs["fs"] == 10_000.0 and f.attrs["seed"] == 4 and f.attrs["gearcore_version"] == gearcore.__version__
+        case, record = json.loads(f.attrs["case"]), json.loads(f.attrs["record"])
+        assert case["defects"][0] == {"type": "LocalizedDefect", "gear": "pinion", "tooth": 3, "severity": 0.3}
+        assert record["seed"] == 4 and json.loads(f.attrs["solver"])["substeps"] == memory.solver.substeps
+        assert f.attrs["fs"] == 10_000.0 and f.attrs["gearcore_version"] == gearcore.__version__
     loaded = gearcore.read_run(stored.path)
     for name in TORSIONAL:
         assert np.array_equal(getattr(loaded, name), getattr(memory, name)), name
-    assert loaded.defects == CRACK and loaded.pair == memory.pair and loaded.seed == 4
+    assert (loaded.case, loaded.solver, loaded.record) == (memory.case, memory.solver, memory.record)
+    assert loaded.case.defects == CRACK and loaded.record.seed == 4
     assert np.array_equal(loaded.spectrum.pxx, memory.spectrum.pxx)
 
 
@@ -294,7 +296,7 @@ LONG_RUN = """
     stored = gearcore.simulate(duration=27.0, decimate=10, out=sys.argv[1], spectrum=gearcore.Welch(nperseg=4096))
     after = peak_rss_kb()
     result = stored.load()
-    steps = result.substeps * round((27.0 + result.discard) * 20_000)
+    steps = result.solver.substeps * round((27.0 + result.record.discard) * 20_000)
     print(steps, stored.n_samples, before, after)
 """
 
@@ -316,5 +318,5 @@ def test_an_unseeded_noisy_run_records_a_seed_that_a_file_can_hold(tmp_path):
     pytest.importorskip("h5py")
     stored = gearcore.simulate(duration=0.01, noise={"q": 1e-7}, out=tmp_path / "noisy.h5")
     loaded = gearcore.read_run(stored.path)
-    assert 0 <= loaded.seed < 2**63
-    assert np.array_equal(gearcore.simulate(duration=0.01, noise={"q": 1e-7}, seed=loaded.seed).q, loaded.q)
+    assert 0 <= loaded.record.seed < 2**63
+    assert np.array_equal(gearcore.simulate(duration=0.01, noise={"q": 1e-7}, seed=loaded.record.seed).q, loaded.q)

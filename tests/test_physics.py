@@ -15,7 +15,6 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-import gearcore
 from gearcore import (
     DistributedDefect,
     FourierStiffness,
@@ -158,7 +157,7 @@ def test_local_natural_frequencies_and_damping_ratios_of_model_section_4():
     assert mu * K_MAX / (2 * math.sqrt(K_MAX * M_E)) == pytest.approx(0.055, abs=5e-4)
     result = simulate(duration=0.01, damping_ratio=0.05)
     # Default discard: 20 time constants at the smallest stiffness (31 ms for the paper's case).
-    assert result.discard == pytest.approx(20 / (mu * K_MIN / (2 * M_E)), abs=1 / result.fs)
+    assert result.record.discard == pytest.approx(20 / (mu * K_MIN / (2 * M_E)), abs=1 / result.fs)
 
 
 # --------------------------------------------------------------------------------------------
@@ -481,7 +480,7 @@ def test_newmark_undamped_free_vibration_conserves_energy():
 
 def test_simulate_undamped_conserves_energy_within_each_constant_segment():
     result = simulate(damping_ratio=0.0, duration=0.1, defects=[LocalizedDefect("pinion", tooth=1, severity=0.3)])
-    assert result.discard == 0.0
+    assert result.record.discard == 0.0
     t, q, v, k = result.t, result.q, result.velocity, result.stiffness
     energy = 0.5 * M_E * v**2 + 0.5 * k * q**2 - F * q
     x = t / T_E
@@ -572,7 +571,7 @@ def test_simulate_fourier_stiffness_matches_solve_ivp():
 
 def test_simulate_defaults_accuracy_against_a_much_finer_run_and_the_exact_solution(record_property):
     result = simulate()  # the paper's case as a user runs it: 2 s at 20 kHz
-    fine = simulate(substeps=16 * result.substeps)
+    fine = simulate(substeps=16 * result.solver.substeps)
     np.testing.assert_array_equal(fine.t, result.t)
     err_fine = np.max(np.abs(result.q - fine.q)) / result.static_deflection
     times = np.concatenate([[0.0], result.t])
@@ -581,9 +580,9 @@ def test_simulate_defaults_accuracy_against_a_much_finer_run_and_the_exact_solut
     err_fine_exact = np.max(np.abs(fine.q - q[1:])) / result.static_deflection
     span = (result.q.min() / STATIC, result.q.max() / STATIC)
     message = (
-        f"simulate() defaults (substeps={result.substeps}, {result.substeps * result.fs:.3g} Hz internal, "
-        f"{result.substeps * result.fs * T_E:.1f} steps per mesh period): max |q - q_fine| / static = {err_fine:.3e} "
-        f"(fine: substeps={fine.substeps}); against the exact piecewise solution {err_exact:.3e} "
+        f"simulate() defaults (substeps={result.solver.substeps}, {result.solver.substeps * result.fs:.3g} Hz internal, "
+        f"{result.solver.substeps * result.fs * T_E:.1f} steps per mesh period): max |q - q_fine| / static = {err_fine:.3e} "
+        f"(fine: substeps={fine.solver.substeps}); against the exact piecewise solution {err_exact:.3e} "
         f"(fine run: {err_fine_exact:.3e}); q / static spans {span[0]:.3f} .. {span[1]:.3f}"
     )
     print(message)

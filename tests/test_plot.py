@@ -19,7 +19,7 @@ import gearcore.plot as gp
 def runs():
     healthy = gearcore.simulate(duration=1.0)
     crack = gearcore.simulate(duration=1.0, defects=[gearcore.LocalizedDefect("pinion", 0, 0.3)])
-    return healthy, crack, gearcore.gear_frequencies(healthy.pair, healthy.speed_rpm)
+    return healthy, crack, gearcore.gear_frequencies(healthy.case.pair, healthy.case.speed_rpm)
 
 
 def marks(ax, family):

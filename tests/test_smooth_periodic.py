@@ -27,7 +27,7 @@ def test_newmark_periodic_state_converges_to_the_exact_one_at_second_order():
                                                       m, 0.0, mu, f)
     errors = []
     for rate in (FS * 189, FS * 189 * 4):
-        q, v = _newmark_periodic_state(flat, m, 0.0, mu, f, rate, 0.5, 0.25)
+        q, v, _ = _newmark_periodic_state(flat, m, 0.0, mu, f, rate, 0.5, 0.25)
         errors.append(abs(q - exact_q) / (f / k))
         assert abs(v - exact_v) / (f / k * math.sqrt(2 * k / m)) < 1e-5
     assert errors[0] < 1e-5

@@ -54,7 +54,7 @@ def test_mesh_wave_metrics_in_closed_form():
 def test_a_cracked_tooth_raises_fm4_and_na4():
     healthy = gearcore.simulate(duration=2.0)
     cracked = gearcore.simulate(duration=2.0, defects=[gearcore.LocalizedDefect("pinion", 5, 0.3)])
-    f1 = healthy.pair.shaft_frequencies(550.0)[0]
+    f1 = healthy.case.pair.shaft_frequencies(550.0)[0]
     mh = gearcore.condition_metrics(gearcore.tsa(healthy.q, FS, f1), 22)
     mc = gearcore.condition_metrics(gearcore.tsa(cracked.q, FS, f1), 22)
     assert mc.fm4 > 2 * mh.fm4 and mc.na4 > 2 * mh.na4 and mc.m6a > 4 * mh.m6a

@@ -11,6 +11,9 @@ implicit Newmark. Units are SI: s, m, kg, N, N m, rad; speeds in rpm.
 from ._gearcore import SolverError
 from .diagnosis import Diagnosis, Indicators, diagnose, indicators
 from .dynamics import (
+    Case,
+    Record,
+    Solver,
     SimulationResult,
     SteadyState,
     SweepResult,
@@ -76,6 +79,9 @@ def __getattr__(name: str):
 
 
 __all__ = [
+    "Case",
+    "Record",
+    "Solver",
     "ConditionMetrics",
     "Diagnosis",
     "DistributedDefect",

@@ -22,12 +22,12 @@ from typing import Any, Callable, Optional
 
 import numpy as np
 
-from . import _validate
 from .signal.cepstrum import power_cepstrum
-from .model.defects import GEARS, DistributedDefect, LocalizedDefect
+from .model.defects import DistributedDefect, LocalizedDefect
 from .diagnosis.verdict import diagnose
 from .model.gear import GearPair
 from .signal.readings import GearFrequencies, gear_frequencies, rahmonic_amplitudes, sideband_amplitudes
+from .dynamics.parameters import Case, Record
 from .dynamics.simulation import SimulationResult, simulate
 from .signal.spectrum import power_spectrum
 
@@ -54,15 +54,11 @@ class PaperSettings:
     fs: float = 20_000.0
 
     def __post_init__(self) -> None:
-        _validate.positive("speed", self.speed_rpm)
-        _validate.positive("torque", self.torque)
-        _validate.choice("gear", self.gear, GEARS)
-        _validate.integer("tooth", self.tooth, 0)
-        severity = _validate.real("severity", self.severity)
-        if not 0.0 < severity < 1.0:
-            raise ValueError(f"severity: expected a value in (0, 1), got {severity}")
-        _validate.positive("duration", self.duration)
-        _validate.positive("fs", self.fs)
+        # Checked by the values the run is made of, so that the rules are the simulation's own.
+        Case(speed_rpm=self.speed_rpm, torque=self.torque, defects=paper_defects(self)["localised"])
+        Record(duration=self.duration, fs=self.fs)
+        if self.severity == 0:
+            raise ValueError("severity: expected a value in (0, 1): the paper's defects are not healthy")
 
 
 def paper_defects(settings: PaperSettings) -> dict[str, tuple]:
@@ -113,7 +109,7 @@ def summarise(results: dict[str, SimulationResult], settings: PaperSettings) -> 
     """The summary written to summary.json: settings, gear frequencies, and per case the
     signatures, their ratios to healthy and the diagnosis against the healthy baseline."""
     healthy = results["healthy"]
-    pair = healthy.pair
+    pair = healthy.case.pair
     gear = gear_frequencies(pair, settings.speed_rpm)
     base_signatures = signatures(healthy.q, healthy.fs, gear)
     baseline = diagnose(healthy.q, healthy.fs, pair, settings.speed_rpm).indicators
@@ -176,7 +172,7 @@ def write_figures(results: dict[str, SimulationResult], settings: PaperSettings,
     from . import plot
 
     healthy = results["healthy"]
-    gear = gear_frequencies(healthy.pair, settings.speed_rpm)
+    gear = gear_frequencies(healthy.case.pair, settings.speed_rpm)
     written = []
 
     def save(fig: Figure, name: str) -> None:

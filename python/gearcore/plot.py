@@ -166,7 +166,7 @@ def plot_cepstrum(x: Any, fs: float, gear: Optional[GearFrequencies] = None, *, 
     --------
     >>> import gearcore, gearcore.plot
     >>> r = gearcore.simulate(duration=1.0)
-    >>> ax = gearcore.plot.plot_cepstrum(r.q, r.fs, gearcore.gear_frequencies(r.pair, r.speed_rpm))
+    >>> ax = gearcore.plot.plot_cepstrum(r.q, r.fs, gearcore.gear_frequencies(r.case.pair, r.case.speed_rpm))
     >>> sorted({line.get_gid() for line in ax.lines} - {"data"})
     ['mesh', 'pinion', 'wheel']
     """
@@ -202,7 +202,7 @@ def plot_zoom(x: Any, fs: float, gear: GearFrequencies, *, harmonic: int = 1, ha
     --------
     >>> import gearcore, gearcore.plot
     >>> r = gearcore.simulate(duration=1.0)
-    >>> g = gearcore.gear_frequencies(r.pair, r.speed_rpm)
+    >>> g = gearcore.gear_frequencies(r.case.pair, r.case.speed_rpm)
     >>> ax = gearcore.plot.plot_zoom(r.q, r.fs, g)
     >>> ax.get_xlim()[0] < g.fe < ax.get_xlim()[1]
     True

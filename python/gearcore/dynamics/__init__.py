@@ -2,6 +2,7 @@
 steady state, sweeps of many runs, and Newmark / exact integration of users' own models."""
 
 from .integration import newmark, propagate
+from .parameters import Case, Record, Solver
 from .periodic import SteadyState, steady_state
 from .result import SimulationResult
 from .simulation import simulate
@@ -9,6 +10,9 @@ from .streaming import simulate_chunks
 from .sweeps import SweepResult, grid, sweep
 
 __all__ = [
+    "Case",
+    "Record",
+    "Solver",
     "SimulationResult",
     "SteadyState",
     "SweepResult",

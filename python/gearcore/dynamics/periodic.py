@@ -13,15 +13,14 @@ by their largest modulus, the spectral radius, every period.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Sequence
+from typing import Optional
 
 import numpy as np
 
-from .. import _gearcore, _validate
-from .run import damping_coefficients
-from ..model.defects import Defect
-from ..model.gear import GearPair
-from ..model.stiffness import RectangularStiffness
+from .. import _gearcore
+from ..model.stiffness import FourierStiffness
+from .parameters import Case, Record
+from .run import _newmark_periodic_state, default_substeps
 
 
 @dataclass(frozen=True)
@@ -49,19 +48,19 @@ class SteadyState:
     spectral_radius: float
 
 
-def steady_state(
-    pair: GearPair = GearPair(),
-    stiffness: RectangularStiffness = RectangularStiffness(),
-    defects: Sequence[Defect] = (),
-    speed_rpm: float = 550.0,
-    torque: float = 20.0,
-    damping_ratio: float = 0.05,
-    damping: str = "proportional",
-) -> SteadyState:
+def steady_state(case: Optional[Case] = None) -> SteadyState:
     """The periodic steady state of the elastic mode under a constant pinion torque.
 
-    Parameters are those of :func:`gearcore.simulate` (the torque in N m, constant).
     ``simulate(..., start="periodic")`` starts a run from it.
+
+    Parameters
+    ----------
+    case : Case, optional
+        The gear pair in steady running (default: ``Case()``, the paper's healthy pair), with
+        a constant torque. With RectangularStiffness the state is exact (the closed-form map of
+        each segment); with PotentialEnergyStiffness it is the fixed point of the Newmark
+        scheme's one-period map at simulate's default internal rate (3.78 MHz for the paper's
+        gears), so it is the state a default run settles on.
 
     Raises
     ------
@@ -71,23 +70,32 @@ def steady_state(
 
     Examples
     --------
-    >>> from gearcore import LocalizedDefect
-    >>> state = steady_state(defects=[LocalizedDefect("pinion", 0, 0.3)])
+    >>> from gearcore import Case, LocalizedDefect
+    >>> state = steady_state(Case(defects=[LocalizedDefect("pinion", 0, 0.3)]))
     >>> round(state.period * 550 / 60, 6)  # one pinion revolution
     1.0
     >>> state.spectral_radius < 1e-10
     True
     """
-    if not isinstance(stiffness, RectangularStiffness):
-        raise TypeError(f"stiffness: expected RectangularStiffness, got {type(stiffness).__name__}")
-    if not isinstance(pair, GearPair):
-        raise TypeError(f"pair: expected a GearPair, got {type(pair).__name__}")
-    torque = _validate.positive("torque", torque)
-    zeta = _validate.non_negative("damping_ratio", damping_ratio)
-    _validate.choice("damping", damping, ("proportional", "constant"))
-    timeline = stiffness.timeline(pair, _validate.positive("speed_rpm", speed_rpm), defects)
-    c_constant, c_proportional = damping_coefficients(pair, stiffness, zeta, damping)
-    q, v, multipliers, radius = _gearcore.periodic_state(
-        timeline, pair.equivalent_mass, c_constant, c_proportional, torque / pair.base_radius1)
+    case = Case() if case is None else case
+    if not isinstance(case, Case):
+        raise TypeError(f"case: expected a gearcore.Case, got {type(case).__name__}")
+    if callable(case.torque):
+        raise ValueError("torque: the periodic steady state needs a constant torque")
+    if isinstance(case.stiffness, FourierStiffness):
+        raise ValueError("stiffness: the periodic steady state needs RectangularStiffness or PotentialEnergyStiffness")
+    pair = case.pair
+    timeline = case.stiffness.timeline(pair, case.speed_rpm, case.defects)
+    c_constant, c_proportional = case.damping_coefficients()
+    force = float(case.torque) / pair.base_radius1
     period = timeline.segment_start(timeline.period_segments())
+    if isinstance(timeline, _gearcore.TabulatedMesh):
+        fs = Record().fs
+        rate = fs * default_substeps(pair, case.stiffness, fs)
+        q, v, multipliers = _newmark_periodic_state(timeline, pair.equivalent_mass, c_constant, c_proportional, force,
+                                                    rate, 0.5, 0.25)
+        radius = float(np.max(np.abs(multipliers)))
+    else:
+        q, v, multipliers, radius = _gearcore.periodic_state(timeline, pair.equivalent_mass, c_constant, c_proportional,
+                                                             force)
     return SteadyState(q=q, velocity=v, period=period, multipliers=multipliers, spectral_radius=radius)

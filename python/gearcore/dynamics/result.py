@@ -4,18 +4,17 @@ one chunk of a streamed run (:func:`gearcore.simulate_chunks`)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Optional
 
 import numpy as np
 
-from ..model.gear import GearPair
-from ..model.stiffness import Stiffness
+from .parameters import Case, Record, Solver
 from ..signal.averaging import WelchSpectrum
 
 
 @dataclass(frozen=True)
 class SimulationResult:
-    """Response of the gear pair at the output samples.
+    """Response of the gear pair at the output samples, with the parameters it was run with.
 
     Attributes
     ----------
@@ -29,23 +28,15 @@ class SimulationResult:
         Mesh stiffness k at the sample times, N/m (at a breakpoint: the level that starts there).
     mesh_force : ndarray
         Dynamic mesh force k q + c q', N.
-    theta1, theta2, omega1, omega2 : ndarray or None
-        Angles (rad) and angular rates (rad/s) of pinion and wheel, for ``model="torsional"``.
     fs : float
-        Output sampling rate, Hz (the integration grid's rate divided by ``decimate``).
+        Output sampling rate, Hz (the integration grid's rate divided by ``record.decimate``).
     static_deflection : float
         F / k_m, m: the scale of q.
-    substeps : int
-        Internal steps per sample of the integration grid (fs * decimate).
-    method, start : str
-        How the steps were taken ("newmark" or "exact") and where the run started ("static"
-        or "periodic").
-    decimate, antialias : int, bool
-        Output decimation and whether the anti-aliasing filter was applied.
-    noise : dict
-        Standard deviation of the added measurement noise per quantity (its unit).
-    seed : int or None
-        Seed of the noise (None without noise).
+    case, solver, record : Case, Solver, Record
+        The parameters of the run, with every default resolved (``solver.substeps``,
+        ``record.discard``, ``record.seed`` of the noise when it was drawn).
+    theta1, theta2, omega1, omega2 : ndarray or None
+        Angles (rad) and angular rates (rad/s) of pinion and wheel, for the torsional model.
     spectrum : WelchSpectrum or None
         Welch spectrum and cepstrum accumulated during the run, when asked for.
     """
@@ -58,29 +49,16 @@ class SimulationResult:
     mesh_force: np.ndarray
     fs: float
     static_deflection: float
-    pair: GearPair
-    stiffness_model: Stiffness
-    defects: tuple
-    speed_rpm: float
-    torque: Any
-    damping_ratio: float
-    damping: str
-    model: str
-    substeps: int
-    discard: float
+    case: Case
+    solver: Solver
+    record: Record
     theta1: Optional[np.ndarray] = field(default=None, repr=False)
     theta2: Optional[np.ndarray] = field(default=None, repr=False)
     omega1: Optional[np.ndarray] = field(default=None, repr=False)
     omega2: Optional[np.ndarray] = field(default=None, repr=False)
-    decimate: int = 1
-    antialias: bool = False
-    noise: dict = field(default_factory=dict)
-    seed: Optional[int] = None
     spectrum: Optional[WelchSpectrum] = field(default=None, repr=False)
-    method: str = "newmark"
-    start: str = "static"
 
     @property
     def mesh_frequency(self) -> float:
         """f_e, Hz."""
-        return self.pair.mesh_frequency(self.speed_rpm)
+        return self.case.mesh_frequency

@@ -11,18 +11,18 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any, Callable, Optional, Sequence, Union
+from dataclasses import replace
+from typing import Any, Callable, Optional
 
 import numpy as np
 
 from .. import _gearcore, _validate
-from ..model.defects import Defect, DistributedDefect, LocalizedDefect, tooth_factors
+from ..model import Stiffness
+from ..model.defects import tooth_factors
 from ..model.gear import GearPair
-from ..model.potential_energy import PotentialEnergyStiffness
-from ..model.stiffness import FourierStiffness, RectangularStiffness, Stiffness
-from ..model.tooth_defects import GEOMETRIC
-
-Torque = Union[float, Callable[[np.ndarray], np.ndarray]]
+from ..model.stiffness import FourierStiffness
+from .noise import resolve_seed
+from .parameters import Case, Record, Solver
 
 #: Internal steps per period of the fastest local natural frequency, the default accuracy.
 STEPS_PER_NATURAL_PERIOD = 1000
@@ -41,15 +41,6 @@ ELASTIC = ("q", "velocity", "acceleration", "stiffness", "mesh_force")
 TORSIONAL = ELASTIC + ("theta1", "theta2", "omega1", "omega2")
 
 
-def damping_coefficients(pair: GearPair, stiffness: Stiffness, damping_ratio: float, damping: str) -> tuple[float, float]:
-    """(constant, proportional) parts of the mesh damping c(k) = constant + proportional k, in
-    N s/m and s, for the damping ratio at the mean stiffness (module docstring of simulation)."""
-    m_e, k_m = pair.equivalent_mass, stiffness.mean
-    if damping == "proportional":
-        return 0.0, 2.0 * damping_ratio * math.sqrt(m_e / k_m)
-    return 2.0 * damping_ratio * math.sqrt(k_m * m_e), 0.0
-
-
 def default_substeps(pair: GearPair, stiffness: Stiffness, fs: float) -> int:
     """Internal steps per output sample so that the fastest local natural frequency,
     sqrt(k_max / m_e) / 2 pi, gets :data:`STEPS_PER_NATURAL_PERIOD` steps per period."""
@@ -58,8 +49,8 @@ def default_substeps(pair: GearPair, stiffness: Stiffness, fs: float) -> int:
 
 
 def _newmark_periodic_state(mesh: "_gearcore.TabulatedMesh", mass: float, c_constant: float, c_proportional: float,
-                            force: float, rate: float, gamma: float, beta: float) -> tuple[float, float]:
-    """(q, q') at t = 0 of the periodic response of the smooth-stiffness Newmark run, N being
+                            force: float, rate: float, gamma: float, beta: float) -> tuple[float, float, np.ndarray]:
+    """(q, q') at t = 0 and the multipliers of one period (the eigenvalues of Phi) of the periodic response of the smooth-stiffness Newmark run, N being
     its internal rate (Hz): the one-period map x(P) = Phi x(0) + b of the scheme, from three
     runs over the pattern period P (b from rest under the load, the columns of Phi from unit
     states without it), and its fixed point x* = (I - Phi)^-1 b. The runs take the step P / M,
@@ -80,126 +71,95 @@ def _newmark_periodic_state(mesh: "_gearcore.TabulatedMesh", mass: float, c_cons
     phi = np.column_stack([end_state(1.0, 0.0, none), end_state(0.0, 1.0, none)])
     # Undamped, the trapezoidal scheme keeps |multipliers| = 1 but for rounding: a periodic
     # solution may exist there, but no transient decays onto it.
-    if c_constant == 0.0 and c_proportional == 0.0 or np.max(np.abs(np.linalg.eigvals(phi))) >= 1.0 - 1e-9:
+    multipliers = np.linalg.eigvals(phi).astype(complex)
+    if c_constant == 0.0 and c_proportional == 0.0 or np.max(np.abs(multipliers)) >= 1.0 - 1e-9:
         raise _gearcore.SolverError("start: no attracting periodic state (no damping, or a parametric "
                                     "instability): use start='static'")
     q, v = np.linalg.solve(np.eye(2) - phi, b)
-    return float(q), float(v)
+    return float(q), float(v), multipliers
 
 
 class ChunkedRun:
-    """The run of :func:`gearcore.simulate` with its arguments checked, advanced by
-    :meth:`advance` from sample 0 (t = 0) on the kernel's sampling grid ``fs``."""
+    """The run of a case by a solver on a record's grid, with what involves more than one of
+    them checked and resolved, advanced by :meth:`advance` from sample 0 (t = 0) on the
+    grid ``fs``."""
 
-    def __init__(
-        self,
-        pair: GearPair,
-        stiffness: Stiffness,
-        defects: Sequence[Defect],
-        speed_rpm: float,
-        torque: Torque,
-        damping_ratio: float,
-        damping: str,
-        duration: float,
-        fs: float,
-        substeps: Optional[int],
-        model: str,
-        discard: Optional[float],
-        gamma: float,
-        beta: float,
-        threads: int = 1,
-        method: str = "newmark",
-        start: str = "static",
-    ) -> None:
-        if not isinstance(pair, GearPair):
-            raise TypeError(f"pair: expected a GearPair, got {type(pair).__name__}")
-        if not isinstance(stiffness, (RectangularStiffness, FourierStiffness, PotentialEnergyStiffness)):
-            raise TypeError("stiffness: expected RectangularStiffness, FourierStiffness or PotentialEnergyStiffness, "
-                            f"got {type(stiffness).__name__}")
-        smooth = isinstance(stiffness, PotentialEnergyStiffness)
-        defects = tuple(defects)
-        for d in defects:
-            if smooth and isinstance(d, GEOMETRIC):
-                continue
-            if isinstance(d, GEOMETRIC):
-                raise TypeError(f"defects: a {type(d).__name__} needs stiffness=PotentialEnergyStiffness(...); "
-                                "with this stiffness use LocalizedDefect or DistributedDefect")
-            if not isinstance(d, (LocalizedDefect, DistributedDefect)):
-                raise TypeError(f"defects: expected LocalizedDefect or DistributedDefect items, got {type(d).__name__}")
-        self.speed_rpm = _validate.positive("speed_rpm", speed_rpm)
-        self.damping_ratio = _validate.non_negative("damping_ratio", damping_ratio)
-        self.damping = _validate.choice("damping", damping, ("proportional", "constant"))
-        self.model = _validate.choice("model", model, ("elastic", "torsional"))
-        duration = _validate.positive("duration", duration)
-        self.fs = fs = _validate.positive("fs", fs)
-        if smooth and (method != "newmark" or threads != 1):
+    def __init__(self, case: Case, solver: Solver, record: Record) -> None:
+        for name, value, kind in (("case", case, Case), ("solver", solver, Solver), ("record", record, Record)):
+            if not isinstance(value, kind):
+                raise TypeError(f"{name}: expected a gearcore.{kind.__name__}, got {type(value).__name__}")
+        pair, stiffness, torque, model, start = case.pair, case.stiffness, case.torque, case.model, solver.start
+        smooth = case.smooth
+        if smooth and (solver.method != "newmark" or solver.threads != 1):
             raise ValueError("method: PotentialEnergyStiffness runs with method='newmark' and threads=1")
-        if model == "torsional" and isinstance(stiffness, FourierStiffness):
-            raise ValueError("stiffness: the torsional model needs RectangularStiffness (FourierStiffness is elastic only)")
-        self.method = _validate.choice("method", method, ("newmark", "exact"))
-        if method == "exact" and isinstance(stiffness, FourierStiffness):
+        if solver.method == "exact" and isinstance(stiffness, FourierStiffness):
             raise ValueError("method: 'exact' needs RectangularStiffness (a piecewise-constant stiffness)")
+        if solver.threads > 1 and model != "elastic":
+            raise ValueError("threads: more than one thread is available for the elastic model only")
+        if start == "periodic" and (model != "elastic" or callable(torque) or isinstance(stiffness, FourierStiffness)):
+            raise ValueError("start: 'periodic' needs the elastic model, a RectangularStiffness or "
+                             "PotentialEnergyStiffness and a constant torque")
+        self.fs = fs = record.fs
+        substeps = solver.substeps
         if substeps is None:
             # The exact steps have no discretisation error: one per sample is as good as many.
-            substeps = 1 if method == "exact" else default_substeps(pair, stiffness, fs)
-        self.substeps = _validate.integer("substeps", substeps, 1)
-        self.threads = _validate.integer("threads", threads, 1)
-        if self.threads > 1 and model != "elastic":
-            raise ValueError("threads: more than one thread is available for the elastic model only")
-        self.pair, self.stiffness_model, self.defects, self.torque = pair, stiffness, defects, torque
-        self.gamma, self.beta = _validate.real("gamma", gamma), _validate.real("beta", beta)
+            substeps = 1 if solver.method == "exact" else default_substeps(pair, stiffness, fs)
+        self.pair, self.torque, self.model, self.start = pair, torque, model, start
+        self.method, self.substeps, self.threads = solver.method, substeps, solver.threads
+        self.gamma, self.beta = solver.gamma, solver.beta
 
-        self.timeline = stiffness.timeline(pair, self.speed_rpm, defects)
+        self.timeline = stiffness.timeline(pair, case.speed_rpm, case.defects)
         m_e, k_m = pair.equivalent_mass, stiffness.mean
-        self.c_constant, self.c_proportional = damping_coefficients(pair, stiffness, self.damping_ratio, damping)
-        self.start = _validate.choice("start", start, ("static", "periodic"))
-        if start == "periodic" and discard is None:
+        self.c_constant, self.c_proportional = case.damping_coefficients()
+        discard = record.discard
+        if discard is None and start == "periodic":
             discard = 0.0  # no start-up transient to drop
         if discard is None:
-            k_low = stiffness.k_min if smooth else stiffness.k_min * min(np.min(f) for f in tooth_factors(pair, defects))
+            k_low = stiffness.k_min if smooth else stiffness.k_min * min(np.min(f) for f in tooth_factors(pair, case.defects))
             decay = (self.c_constant + self.c_proportional * k_low) / (2.0 * m_e)
             discard = DISCARDED_TIME_CONSTANTS / decay if decay > 0 else 0.0
-        discard = _validate.non_negative("discard", discard)
         #: Samples (at fs) of the start-up transient, and of the record.
         self.n_discard = math.ceil(discard * fs - 1e-9)
-        self.n_out = round(duration * fs)
-        if self.n_out < 1:
-            raise ValueError(f"duration: expected at least one sample (duration * fs >= 1), got {duration} s at {fs} Hz")
+        self.n_out = round(record.duration * fs)
 
         if not isinstance(stiffness, FourierStiffness):
             # Each call of the kernel lands on every stiffness breakpoint; a mesh period
             # shorter than the internal step would make them outnumber the steps (the kernel
             # refuses that too, naming the mesh period).
             samples = self.n_discard + self.n_out
-            breakpoints = 2.0 * samples / fs * pair.mesh_frequency(self.speed_rpm)
+            breakpoints = 2.0 * samples / fs * case.mesh_frequency
             if breakpoints > max(1e7, 2.0 * samples * self.substeps):
                 raise ValueError(
-                    f"speed_rpm: at {self.speed_rpm:g} rpm the mesh period {1 / pair.mesh_frequency(self.speed_rpm):.3g} s "
+                    f"speed_rpm: at {case.speed_rpm:g} rpm the mesh period {1 / case.mesh_frequency:.3g} s "
                     f"is shorter than the internal step {1 / (fs * self.substeps):.3g} s ({breakpoints:.3g} stiffness "
                     "breakpoints to land on): lower the speed, or raise fs or substeps")
+        names = ELASTIC if model == "elastic" else TORSIONAL
+        for name in record.noise or {}:
+            if name not in names:
+                raise ValueError(f"noise: {name!r} is not recorded by model={model!r}")
+        #: The parameters as run, with every default resolved: the substeps, the discarded
+        #: time, the filter (only where decimating) and the noise's seed (drawn if not given).
+        self.case = case
+        self.solver = replace(solver, substeps=self.substeps)
+        self.record = replace(record, discard=self.n_discard / fs, antialias=record.antialias and record.decimate > 1,
+                              seed=resolve_seed(record.seed) if record.noise else record.seed)
         self.r1, self.r2 = pair.base_radius1, pair.base_radius2
         if callable(torque):
             self._constant_load: Optional[np.ndarray] = None
             first = self._torque_window(0, 0)
             mean_torque = _mean_torque(self._torque_window, self.n_discard + self.n_out + 1)
         else:
-            value = _validate.real("torque", torque)
-            if value <= 0.0:
-                raise ValueError(f"torque: expected a positive pinion torque (N m), got {value}")
-            self._constant_load = np.array([value])
-            first, mean_torque = self._constant_load, value
+            self._constant_load = np.array([torque])
+            first, mean_torque = self._constant_load, torque
         self.static_deflection = mean_torque / self.r1 / k_m
         q0 = float(first[0]) / self.r1 / float(self.timeline.stiffness_at(np.zeros(1))[0])
-        self.names = ELASTIC if model == "elastic" else TORSIONAL
+        self.names = names
         #: Samples advanced so far (the run stands at t = sample / fs).
         self.sample = 0
         if start == "periodic":
-            if model != "elastic" or callable(torque) or isinstance(stiffness, FourierStiffness):
-                raise ValueError("start: 'periodic' needs the elastic model, a RectangularStiffness or "
-                                 "PotentialEnergyStiffness and a constant torque")
             force = float(first[0]) / self.r1
             if isinstance(self.timeline, _gearcore.TabulatedMesh):
-                u0, v0 = _newmark_periodic_state(self.timeline, m_e, self.c_constant, self.c_proportional, force,
+                u0, v0, _ = _newmark_periodic_state(self.timeline, m_e, self.c_constant, self.c_proportional, force,
                                                  fs * self.substeps, self.gamma, self.beta)
             else:
                 assert isinstance(self.timeline, _gearcore.RectangularMesh)  # Fourier refused above
@@ -289,9 +249,9 @@ class ChunkedRun:
                     np.multiply(columns[:, 0], self.r1, out=out[name])
                     out[name] += columns[:, 1] * self.r2
                 np.copyto(out["stiffness"], k)
-                for name, values, column in (("theta1", angles, 0), ("theta2", angles, 1),
+                for name, states, column in (("theta1", angles, 0), ("theta2", angles, 1),
                                              ("omega1", rates, 0), ("omega2", rates, 1)):
-                    np.copyto(out[name], values[:, column])
+                    np.copyto(out[name], states[:, column])
         self.sample += n
         if out is None:
             return None

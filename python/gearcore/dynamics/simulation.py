@@ -7,52 +7,44 @@ Elastic mode, for the transmission error q = r1 theta1 + r2 theta2 (m):
 
 with T1 the pinion torque and the wheel's load torque balancing it (T2 = T1 r2 / r1), so that
 the rigid-body mode is not forced. Torsional model: M theta'' + c(t) d d^T theta' +
-k(t) d d^T theta = (T1, T2) with M = diag(J1, J2) and d = (r1, r2).
+k(t) d d^T theta = (T1, T2) with M = diag(J1, J2) and d = (r1, r2). The damping laws are
+those of :mod:`gearcore.dynamics.parameters`.
 
-Damping (MODEL.md section 3), with ratio zeta and the mean stiffness k_m:
-``"proportional"``: c(t) = mu k(t), mu = 2 zeta sqrt(m_e / k_m);
-``"constant"``: c = 2 zeta sqrt(k_m m_e).
-
-The run advances in chunks of about 0.1 s of computing (:mod:`gearcore.dynamics.streaming`), so that a
-Ctrl-C stops it and a progress bar moves; the chunking does not change a bit of the result.
+:func:`simulate` takes its parameters as flat keywords, builds the three parameter values
+(:class:`~gearcore.Case`, :class:`~gearcore.Solver`, :class:`~gearcore.Record`) and runs them
+in chunks of about 0.1 s of computing (:mod:`gearcore.dynamics.streaming`), so that a Ctrl-C
+stops the run and a progress bar moves; the chunking does not change a bit of the result.
 """
 
 from __future__ import annotations
 
 import os
-from typing import Mapping, Optional, Sequence, Union, overload
+from typing import Any, Mapping, Optional, Sequence, Union, overload
 
-from .run import DISCARDED_TIME_CONSTANTS, STEPS_PER_NATURAL_PERIOD, ChunkedRun, Torque, default_substeps
-from ..model.defects import Defect
-from ..model.gear import GearPair
 from ..io.hdf5 import StoredRun, write_run
-from .result import SimulationResult
-from ..model.stiffness import RectangularStiffness, Stiffness
-from .streaming import Stream, accumulator_for, run_in_memory
+from ..model import Defect, Stiffness
+from ..model.gear import GearPair
+from ..model.stiffness import RectangularStiffness
 from ..signal.averaging import Welch
+from .parameters import Case, Record, Solver, Torque
+from .result import SimulationResult
+from .run import ChunkedRun
+from .streaming import Stream, accumulator_for, run_in_memory
 
-__all__ = ["DISCARDED_TIME_CONSTANTS", "STEPS_PER_NATURAL_PERIOD", "SimulationResult", "default_substeps", "simulate"]
+__all__ = ["SimulationResult", "simulate"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 
 
+# The overloads tell the return type by `out` alone; the keywords are simulate's own (below),
+# not spelled again here, which mypy flags ([misc]) as overloads broader than the function.
 @overload
-def simulate(pair: GearPair = ..., stiffness: Stiffness = ..., defects: Sequence[Defect] = ..., speed_rpm: float = ...,
-             torque: Torque = ..., damping_ratio: float = ..., damping: str = ..., duration: float = ...,
-             fs: float = ..., substeps: Optional[int] = ..., model: str = ..., discard: Optional[float] = ...,
-             gamma: float = ..., beta: float = ..., threads: int = ..., *, method: str = ..., start: str = ..., decimate: int = ..., antialias: bool = ...,
-             noise: Optional[Mapping[str, float]] = ..., seed: Optional[int] = ..., spectrum: Optional[Welch] = ...,
-             out: None = ..., progress: bool = ...) -> SimulationResult: ...
+def simulate(*args: Any, out: None = None, **keywords: Any) -> SimulationResult: ...
 @overload
-def simulate(pair: GearPair = ..., stiffness: Stiffness = ..., defects: Sequence[Defect] = ..., speed_rpm: float = ...,
-             torque: Torque = ..., damping_ratio: float = ..., damping: str = ..., duration: float = ...,
-             fs: float = ..., substeps: Optional[int] = ..., model: str = ..., discard: Optional[float] = ...,
-             gamma: float = ..., beta: float = ..., threads: int = ..., *, method: str = ..., start: str = ..., decimate: int = ..., antialias: bool = ...,
-             noise: Optional[Mapping[str, float]] = ..., seed: Optional[int] = ..., spectrum: Optional[Welch] = ...,
-             out: PathLike, progress: bool = ...) -> StoredRun: ...
+def simulate(*args: Any, out: PathLike, **keywords: Any) -> StoredRun: ...
 
 
-def simulate(
+def simulate(  # type: ignore[misc]
     pair: GearPair = GearPair(),
     stiffness: Stiffness = RectangularStiffness(),
     defects: Sequence[Defect] = (),
@@ -83,82 +75,18 @@ def simulate(
 
     Parameters
     ----------
-    pair : GearPair
-        Geometry and inertias (default: the paper's 22/44 teeth, module 2 mm).
-    stiffness : RectangularStiffness, FourierStiffness or PotentialEnergyStiffness
-        Mesh stiffness model (default: the paper's 6e7 / 3e7 N/m, eps = 1.66).
-    defects : sequence of defects
-        Tooth defects: LocalizedDefect or DistributedDefect (severities, any stiffness model
-        but FourierStiffness), and with PotentialEnergyStiffness also ToothCrack, ToothSpall
-        and MissingTooth (sizes).
-    speed_rpm : float
-        Pinion speed N1, rpm.
-    torque : float or callable
-        Pinion torque T1, N m, or a function of time t (s, array) returning it; a function is
-        sampled at ``fs`` and interpolated linearly between samples.
-    damping_ratio : float
-        Damping ratio zeta of the elastic mode at the mean stiffness (>= 0).
-    damping : {"proportional", "constant"}
-        Mesh damping law (module docstring).
-    duration : float
-        Length of the returned record, s.
-    fs : float
-        Sampling rate of the integration grid, Hz: the response is computed at these samples
-        (and the output has this rate unless ``decimate`` > 1).
-    substeps : int, optional
-        Internal Newmark steps per sample of the grid ``fs``: the accuracy (internal step
-        1 / (fs substeps)). Default: :func:`default_substeps`, 1000 steps per period of the
-        fastest local natural frequency (189 at fs = 20 kHz for the paper's gears: 3.78 MHz
-        internally, about 19000 steps per mesh period). Under a constant torque with
-        RectangularStiffness the steps from one sample to the next are one map, composed once
-        per stiffness level, so substeps cost little time (2 s at the defaults: about 4 ms).
-    model : {"elastic", "torsional"}
-        The reduced one-DOF elastic mode (eq. 13) or the two-DOF torsional model (eq. 7),
-        with any of the stiffness models but FourierStiffness (elastic only). They give the
-        same q to rounding.
-    discard : float, optional
-        Start-up time simulated and dropped before the record, s. Default: 20 time constants
-        of the slowest decay, 20 * 2 m_e / c at the smallest stiffness (31 ms for the paper's
-        case); 0 without damping.
-    gamma, beta : float
-        Newmark parameters; the default (1/2, 1/4) is the average-acceleration rule.
-    threads : int
-        Threads for the record of the elastic model: more than one runs overlapped blocks in
-        parallel, which agree with the one-thread run to 1e-12 of the response (not bit for
-        bit, so neither is the chunking then). Runs without damping stay on one thread. With
-        two threads and a large fresh output, one of them first faults in the output's pages
-        (which costs about as much as the arithmetic) and then takes the tail of the run.
-    method : {"newmark", "exact"}
-        How each internal step is taken: Newmark (the paper's integrator, the default), or
-        the exact solution over the step (the closed-form damped oscillator), which has no
-        discretisation error for a constant load (a sampled torque is taken as linear between
-        samples) and so needs no substeps (default 1). Exact is the better choice whenever a
-        reference or the highest accuracy per cost is wanted; Newmark reproduces the paper and
-        the codes that use it. For the torsional model the exact step is the matrix
-        exponential of the first-order system. RectangularStiffness only.
-    start : {"static", "periodic"}
-        The initial state: the static deflection at rest (the paper's, followed by a start-up
-        transient that ``discard`` drops), or the periodic steady state found directly from the
-        exact one-period map (:func:`gearcore.steady_state`), which has no transient, so
-        ``discard`` defaults to 0 (with Newmark steps, what remains is of the size of
-        Newmark's error). With PotentialEnergyStiffness, the fixed point of the Newmark
-        scheme's own one-period map (three runs over the period, so no transient at all when
-        the period is a whole number of internal steps). Elastic model and a constant torque.
-    decimate : int
-        Output decimation: keep one sample of the grid ``fs`` in ``decimate``, so the output
-        rate is fs / decimate (default 1: every sample). Unlike a lower ``fs`` with more
-        ``substeps`` (the same internal steps, point samples that alias everything above the
-        new Nyquist frequency), decimation low-pass filters the response first when
-        ``antialias`` is true.
-    antialias : bool
-        Filter before decimating (default): a centred 20 decimate + 1 tap Hamming FIR with
-        cut-off at the output Nyquist frequency, as scipy.signal.decimate(ftype="fir"), with
-        no delay (:mod:`gearcore.dynamics.decimation`). The stiffness is picked, not filtered.
-    noise : mapping, optional
-        Additive white Gaussian measurement noise: standard deviation per quantity in its unit,
-        e.g. ``{"q": 1e-7, "acceleration": 5.0}``, added at the output rate.
-    seed : int, optional
-        Seed of the noise; without one, fresh entropy is drawn and recorded in the result.
+    pair, stiffness, defects, speed_rpm, torque, damping_ratio, damping, model
+        The physical case: the fields of :class:`~gearcore.Case` (the paper's gear pair and
+        mesh at 550 rpm under 20 N m, zeta = 0.05, the elastic mode).
+    method, substeps, gamma, beta, threads, start
+        The integration: the fields of :class:`~gearcore.Solver` (Newmark's average
+        acceleration rule, 1000 internal steps per period of the fastest natural frequency).
+        Under a constant torque with RectangularStiffness the steps from one sample to the
+        next are one map, composed once per stiffness level, so substeps cost little time
+        (2 s at the defaults: a few ms).
+    duration, fs, discard, decimate, antialias, noise, seed
+        The record: the fields of :class:`~gearcore.Record` (2 s at 20 kHz after the start-up
+        transient, every sample, no noise).
     spectrum : Welch, optional
         Accumulate a Welch power spectrum and its power cepstrum of ``spectrum.signal`` during
         the run (:mod:`gearcore.signal.averaging`), in ``result.spectrum``.
@@ -196,14 +124,12 @@ def simulate(
     >>> slow.fs, slow.q.size
     (2000.0, 200)
     """
-    run = ChunkedRun(pair, stiffness, defects, speed_rpm, torque, damping_ratio, damping, duration, fs, substeps,
-                     model, discard, gamma, beta, threads, method, start)
-    stream = Stream(run, decimate, antialias, noise, seed, None)
+    case = Case(pair=pair, stiffness=stiffness, defects=defects, speed_rpm=speed_rpm, torque=torque,
+                damping_ratio=damping_ratio, damping=damping, model=model)
+    solver = Solver(method=method, substeps=substeps, gamma=gamma, beta=beta, threads=threads, start=start)
+    record = Record(duration=duration, fs=fs, discard=discard, decimate=decimate, antialias=antialias, noise=noise,
+                    seed=seed)
+    stream = Stream(ChunkedRun(case, solver, record))
     if out is None:
         return run_in_memory(stream, spectrum, progress)
-    parameters = dict(pair=run.pair, stiffness=run.stiffness_model, defects=run.defects, speed_rpm=run.speed_rpm,
-                      torque=torque, damping_ratio=run.damping_ratio, damping=run.damping, duration=duration,
-                      fs=run.fs, substeps=run.substeps, model=run.model, discard=run.n_discard / run.fs,
-                      gamma=run.gamma, beta=run.beta, threads=run.threads, method=run.method, start=run.start, decimate=stream.decimate, antialias=stream.antialias,
-                      noise=stream.noise, seed=stream.seed)
-    return write_run(out, stream, accumulator_for(stream, spectrum), parameters, progress)
+    return write_run(out, stream, accumulator_for(stream, spectrum), progress)

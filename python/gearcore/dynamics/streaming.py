@@ -9,39 +9,29 @@ measurement noise is added (:mod:`gearcore.dynamics.noise`). The memory used is 
 
 from __future__ import annotations
 
-from typing import Iterator, Mapping, Optional, Sequence
+from typing import Any, Iterator, Mapping, Optional
 
 import numpy as np
 
 from .. import _gearcore, _validate
-from .run import ChunkedRun, ChunkSizer, Torque
 from .._progress import progress_bar
 from .decimation import HALF_WIDTH_PERIODS, Decimator
-from ..model.defects import Defect
-from ..model.gear import GearPair
-from .noise import MeasurementNoise, check_noise, resolve_seed
+from .noise import MeasurementNoise
+from .parameters import Case, Record, Solver, run_parameters
 from .result import SimulationResult
-from ..model.stiffness import RectangularStiffness, Stiffness
+from .run import ChunkedRun, ChunkSizer
 from ..signal.averaging import Welch, WelchAccumulator, WelchSpectrum
 
 
 class Stream:
-    """A checked run with its output pipeline; :meth:`chunks` runs it."""
+    """A checked run with its output pipeline (decimation, noise); :meth:`chunks` runs it."""
 
-    def __init__(self, run: ChunkedRun, decimate: int, antialias: bool, noise: Optional[Mapping[str, float]],
-                 seed: Optional[int], chunk_samples: Optional[int]) -> None:
+    def __init__(self, run: ChunkedRun, chunk_samples: Optional[int] = None) -> None:
         self.run = run
-        self.decimate = _validate.integer("decimate", decimate, 1)
-        if not isinstance(antialias, bool):
-            raise TypeError(f"antialias: expected True or False, got {type(antialias).__name__}")
-        self.antialias = antialias and self.decimate > 1
-        self.noise = check_noise(noise)
-        for name in self.noise:
-            if name not in run.names:
-                raise ValueError(f"noise: {name!r} is not recorded by model={run.model!r}")
-        self.seed = resolve_seed(seed) if self.noise else (None if seed is None else _validate.integer("seed", seed, 0))
+        record = run.record
+        self.decimate, self.antialias, self.noise, self.seed = record.decimate, record.antialias, record.noise, record.seed
         self.chunk_samples = None if chunk_samples is None else _validate.integer("chunk_samples", chunk_samples, 1)
-        self.fs = run.fs / self.decimate
+        self.fs = record.output_rate
         #: Output samples: the full-rate record's samples at multiples of decimate.
         self.n_samples = -(-run.n_out // self.decimate)
         self.first = run.n_discard
@@ -105,57 +95,39 @@ class Stream:
     def result(self, arrays: Mapping[str, np.ndarray], spectrum: Optional[WelchSpectrum] = None) -> SimulationResult:
         """The arrays of a chunk or a record with the run's parameters."""
         run = self.run
-        angles = {name: arrays.get(name) for name in ("theta1", "theta2", "omega1", "omega2")}
         return SimulationResult(
-            t=arrays["t"], q=arrays["q"], velocity=arrays["velocity"], acceleration=arrays["acceleration"],
-            stiffness=arrays["stiffness"], mesh_force=arrays["mesh_force"], fs=self.fs,
-            static_deflection=run.static_deflection, pair=run.pair, stiffness_model=run.stiffness_model,
-            defects=run.defects, speed_rpm=run.speed_rpm, torque=run.torque, damping_ratio=run.damping_ratio,
-            damping=run.damping, model=run.model, substeps=run.substeps, discard=run.n_discard / run.fs,
-            decimate=self.decimate, antialias=self.antialias, noise=dict(self.noise), seed=self.seed,
-            spectrum=spectrum, method=run.method, start=run.start, **angles,
-        )
+            **{name: arrays[name] for name in ("t",) + run.names}, fs=self.fs, static_deflection=run.static_deflection,
+            case=run.case, solver=run.solver, record=run.record, spectrum=spectrum)
 
 
 def simulate_chunks(
-    pair: GearPair = GearPair(),
-    stiffness: Stiffness = RectangularStiffness(),
-    defects: Sequence[Defect] = (),
-    speed_rpm: float = 550.0,
-    torque: Torque = 20.0,
-    damping_ratio: float = 0.05,
-    damping: str = "proportional",
-    duration: float = 2.0,
-    fs: float = 20_000.0,
-    substeps: Optional[int] = None,
-    model: str = "elastic",
-    discard: Optional[float] = None,
-    gamma: float = 0.5,
-    beta: float = 0.25,
-    threads: int = 1,
+    case: Optional[Case] = None,
+    solver: Optional[Solver] = None,
+    record: Optional[Record] = None,
     *,
-    method: str = "newmark",
-    start: str = "static",
-    decimate: int = 1,
-    antialias: bool = True,
-    noise: Optional[Mapping[str, float]] = None,
-    seed: Optional[int] = None,
     chunk_samples: Optional[int] = None,
     progress: bool = False,
+    **keywords: Any,
 ) -> Iterator[SimulationResult]:
     """Simulate like :func:`gearcore.simulate`, yielding the record in chunks.
 
     Memory stays that of one chunk whatever the duration. The chunks, concatenated, are bit
-    for bit the arrays that ``simulate`` returns for the same arguments (equal to rounding,
+    for bit the arrays that ``simulate`` returns for the same parameters (equal to rounding,
     1e-13, with FourierStiffness, and with PotentialEnergyStiffness in the elastic model:
     their kernels restart each call from the acceleration of equilibrium instead of carrying
     it).
 
     Parameters
     ----------
-    pair, stiffness, defects, speed_rpm, torque, damping_ratio, damping, duration, fs, \
-substeps, model, discard, gamma, beta, threads, method, start, decimate, antialias, noise, seed, progress
-        As for :func:`gearcore.simulate`.
+    case : Case, optional
+        What is simulated (default: ``Case()``, the paper's healthy pair).
+    solver : Solver, optional
+        How (default: ``Solver()``, Newmark with the default substeps).
+    record : Record, optional
+        What is kept (default: ``Record()``, 2 s at 20 kHz).
+    **keywords
+        Instead of the three values, :func:`gearcore.simulate`'s flat keywords (``duration``,
+        ``speed_rpm``, ...), as in simulate.
     chunk_samples : int, optional
         Output samples per chunk (the last may be shorter). Default: sized so that each
         kernel call takes about 0.1 s, so that Ctrl-C (KeyboardInterrupt) stops the run
@@ -163,6 +135,8 @@ substeps, model, discard, gamma, beta, threads, method, start, decimate, antiali
         A chunk costs some 25 us (elastic mode) to 40 us (torsional model) more than its
         samples: 2 s of the paper's case at 20 kHz in chunks of 64 samples take 18 and 30 ms,
         against 3.4 and 4.4 ms in one call.
+    progress : bool
+        Show a tqdm progress bar, updated once per chunk.
 
     Yields
     ------
@@ -171,18 +145,24 @@ substeps, model, discard, gamma, beta, threads, method, start, decimate, antiali
 
     Examples
     --------
-    >>> chunks = list(simulate_chunks(duration=0.01, fs=10_000.0, chunk_samples=40))
+    >>> from gearcore import Record, simulate
+    >>> chunks = list(simulate_chunks(record=Record(duration=0.01, fs=10_000.0), chunk_samples=40))
     >>> [c.q.size for c in chunks]
     [40, 40, 20]
     >>> whole = np.concatenate([c.q for c in chunks])
-    >>> from gearcore import simulate
     >>> bool(np.array_equal(whole, simulate(duration=0.01, fs=10_000.0).q))
     True
+    >>> same = simulate_chunks(duration=0.01, fs=10_000.0, chunk_samples=40)  # flat keywords
+    >>> bool(np.array_equal(np.concatenate([c.q for c in same]), whole))
+    True
     """
-    run = ChunkedRun(pair, stiffness, defects, speed_rpm, torque, damping_ratio, damping, duration, fs, substeps,
-                     model, discard, gamma, beta, threads, method, start)
-    stream = Stream(run, decimate, antialias, noise, seed, chunk_samples)
-    return _results(stream, progress)
+    if keywords:
+        if not (case is None and solver is None and record is None):
+            raise TypeError(f"{next(iter(keywords))}: give either case, solver and record, or simulate's keywords")
+        case, solver, record = run_parameters(**keywords)
+    run = ChunkedRun(Case() if case is None else case, Solver() if solver is None else solver,
+                     Record() if record is None else record)
+    return _results(Stream(run, chunk_samples), progress)
 
 
 def _results(stream: Stream, progress: bool) -> Iterator[SimulationResult]:

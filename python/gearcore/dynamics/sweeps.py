@@ -18,6 +18,7 @@ no shared file system.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 import os
@@ -29,18 +30,19 @@ from typing import Any, Iterable, Mapping, Optional, Sequence
 
 import numpy as np
 
-from ..io.parameters import to_json
+from ..io.serialization import to_json
 from .. import _validate
 from .._progress import progress_bar
 from ..model.defects import DistributedDefect, LocalizedDefect
 from ..diagnosis.condition_indicators import indicators
+from .parameters import Case, Record, Solver
 from .simulation import simulate
 from ..io.sweep_store import SweepStore, case_id
 from ..signal.averaging import Welch
 
-#: simulate() arguments a case may set.
-SIMULATE_KEYS = ("pair", "stiffness", "defects", "speed_rpm", "torque", "damping_ratio", "damping", "duration", "fs",
-                 "substeps", "model", "discard", "gamma", "beta", "method", "start", "decimate", "antialias", "noise", "seed")
+#: simulate() arguments a case may set: the fields of the run's parameter values but threads
+#: (a sweep spreads its cases over the cores instead).
+SIMULATE_KEYS = tuple(f.name for kind in (Case, Solver, Record) for f in dataclasses.fields(kind) if f.name != "threads")
 #: Shortcuts for one defect.
 DEFECT_KEYS = ("severity", "tooth", "gear", "defect")
 

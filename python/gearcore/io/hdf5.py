@@ -5,10 +5,10 @@ Layout of a file written by ``simulate(..., out="run.h5")``:
 - one extendable, chunked 1-D float64 dataset per quantity: ``t`` (s), ``q`` (m),
   ``velocity``, ``acceleration``, ``stiffness``, ``mesh_force`` and, for the torsional model,
   ``theta1``, ``theta2``, ``omega1``, ``omega2``; each with a ``units`` attribute;
-- root attributes: ``format`` ("gearcore-run"), ``gearcore_version``, ``parameters`` (JSON of
-  the simulate arguments), ``fs`` (output rate, Hz), ``substeps``, ``decimate``,
-  ``antialias``, ``discard`` (s), ``static_deflection`` (m), ``mesh_frequency`` (Hz),
-  ``noise`` (JSON), ``seed``, ``n_samples`` (samples complete) and ``complete``;
+- root attributes: ``format`` ("gearcore-run"), ``gearcore_version``, ``case``, ``solver``
+  and ``record`` (JSON of the run's parameters, every default resolved: substeps, discard,
+  the noise's seed), ``fs`` (output rate, Hz), ``static_deflection`` (m),
+  ``mesh_frequency`` (Hz), ``model``, ``n_samples`` (samples complete) and ``complete``;
 - a group ``spectrum`` when one was accumulated: ``f`` (Hz), ``pxx``, ``quefrency`` (s),
   ``cepstrum``, with the Welch settings and segment count as attributes.
 
@@ -24,9 +24,8 @@ import os
 from dataclasses import dataclass
 from typing import Any, Optional, Union
 
-import numpy as np
 
-from .parameters import rebuild, to_json
+from .serialization import rebuild, to_json
 from ..dynamics.run import UNITS
 from .._progress import interrupt_deferred
 from ..dynamics.result import SimulationResult
@@ -70,8 +69,7 @@ class StoredRun:
         return read_run(self.path)
 
 
-def write_run(path: PathLike, stream: Any, accumulator: Optional[WelchAccumulator], parameters: dict,
-              progress: bool) -> StoredRun:
+def write_run(path: PathLike, stream: Any, accumulator: Optional[WelchAccumulator], progress: bool) -> StoredRun:
     """Run ``stream`` (a :class:`gearcore.dynamics.streaming.Stream`) into an HDF5 file at ``path``."""
     h5py = _h5py()
     from .. import __version__
@@ -80,12 +78,12 @@ def write_run(path: PathLike, stream: Any, accumulator: Optional[WelchAccumulato
     run = stream.run
     names = ("t",) + stream.names
     with h5py.File(path, "w") as f:
-        attrs = dict(format="gearcore-run", gearcore_version=__version__, parameters=to_json(parameters),
-                     fs=stream.fs, substeps=run.substeps, decimate=stream.decimate, antialias=stream.antialias,
-                     discard=run.n_discard / run.fs, static_deflection=run.static_deflection,
-                     mesh_frequency=run.pair.mesh_frequency(run.speed_rpm), model=run.model,
-                     noise=json.dumps(stream.noise), seed=-1 if stream.seed is None else stream.seed,
-                     n_samples=0, complete=False)
+        # The parameters as JSON (read back by read_run), and the numbers a reader of the
+        # file needs most as plain attributes.
+        attrs = dict(format="gearcore-run", gearcore_version=__version__, case=to_json(run.case),
+                     solver=to_json(run.solver), record=to_json(run.record), fs=stream.fs,
+                     static_deflection=run.static_deflection, mesh_frequency=run.case.mesh_frequency,
+                     model=run.case.model, n_samples=0, complete=False)
         f.attrs.update(attrs)
         rows = max(1, min(H5_CHUNK_ROWS, stream.n_samples))
         for name in names:
@@ -141,7 +139,8 @@ def read_run(path: PathLike) -> SimulationResult:
     Returns
     -------
     SimulationResult
-        The completed samples; a callable torque reads back as its description (a dict).
+        The completed samples; a callable torque reads back as its description
+        (:class:`gearcore.io.serialization.StoredTorque`), which cannot be called.
 
     Examples
     --------
@@ -157,7 +156,7 @@ def read_run(path: PathLike) -> SimulationResult:
             raise ValueError(f"path: {os.fspath(path)!r} is not a gearcore run file")
         n = int(f.attrs["n_samples"])
         arrays = {name: f[name][:n] for name in ("t",) + tuple(UNITS) if name in f}
-        p = rebuild(json.loads(f.attrs["parameters"]))
+        case, solver, record = (rebuild(json.loads(f.attrs[name])) for name in ("case", "solver", "record"))
         spectrum = None
         if "spectrum" in f:
             g = f["spectrum"]
@@ -165,16 +164,6 @@ def read_run(path: PathLike) -> SimulationResult:
             assert isinstance(settings, Welch)
             spectrum = WelchSpectrum(f=g["f"][:], pxx=g["pxx"][:], quefrency=g["quefrency"][:],
                                      cepstrum=g["cepstrum"][:], segments=int(g.attrs["segments"]), settings=settings)
-        seed = int(f.attrs["seed"])
         return SimulationResult(
-            t=arrays["t"], q=arrays["q"], velocity=arrays["velocity"], acceleration=arrays["acceleration"],
-            stiffness=arrays["stiffness"], mesh_force=arrays["mesh_force"], fs=float(f.attrs["fs"]),
-            static_deflection=float(f.attrs["static_deflection"]), pair=p["pair"], stiffness_model=p["stiffness"],
-            defects=tuple(p["defects"]), speed_rpm=p["speed_rpm"], torque=p["torque"],
-            damping_ratio=p["damping_ratio"], damping=p["damping"], model=p["model"],
-            substeps=int(f.attrs["substeps"]), discard=float(f.attrs["discard"]), decimate=int(f.attrs["decimate"]),
-            antialias=bool(f.attrs["antialias"]), noise=json.loads(f.attrs["noise"]),
-            seed=None if seed < 0 else seed, spectrum=spectrum,
-            method=p.get("method", "newmark"), start=p.get("start", "static"),
-            **{name: arrays.get(name) for name in ("theta1", "theta2", "omega1", "omega2")},
-        )
+            **arrays, fs=float(f.attrs["fs"]), static_deflection=float(f.attrs["static_deflection"]), case=case,
+            solver=solver, record=record, spectrum=spectrum)

@@ -53,8 +53,8 @@ def save_npz(path: Union[str, Path], result: SimulationResult) -> Path:
     """Write ``result``'s arrays and scalars to ``path`` (.npz)."""
     path = Path(path)
     arrays = {k: getattr(result, k) for k in ("t",) + QUANTITIES}
-    np.savez_compressed(path, **arrays, fs=result.fs, speed_rpm=result.speed_rpm, z1=result.pair.z1,
-                        z2=result.pair.z2, static_deflection=result.static_deflection)
+    np.savez_compressed(path, **arrays, fs=result.fs, speed_rpm=result.case.speed_rpm, z1=result.case.pair.z1,
+                        z2=result.case.pair.z2, static_deflection=result.static_deflection)
     return path
 
 

@@ -24,7 +24,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from .parameters import plain, to_json
+from .serialization import plain, to_json
 
 FORMAT = "gearcore-sweep"
 #: Name prefix of files being written; left behind only by a killed writer.

@@ -4,20 +4,12 @@ Everything here is a frozen, validated value: a model is described once and simu
 swept or stored as it is.
 """
 
-from typing import Union
-
-from .defects import DistributedDefect, LocalizedDefect
+from .defects import Defect, DistributedDefect, LocalizedDefect
 from .gear import GearPair
 from .loads import PumpTorque
 from .potential_energy import PotentialEnergyStiffness
-from .stiffness import FourierStiffness, RectangularStiffness, mesh_stiffness
+from .stiffness import FourierStiffness, RectangularStiffness, Stiffness, mesh_stiffness
 from .tooth_defects import MissingTooth, ToothCrack, ToothSpall
-
-#: Any mesh stiffness model that :func:`gearcore.simulate` takes.
-Stiffness = Union[RectangularStiffness, FourierStiffness, PotentialEnergyStiffness]
-#: Any tooth defect: by severity (every stiffness model but FourierStiffness) or by size
-#: (PotentialEnergyStiffness only).
-Defect = Union[LocalizedDefect, DistributedDefect, ToothCrack, ToothSpall, MissingTooth]
 
 __all__ = [
     "Defect",

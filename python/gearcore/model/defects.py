@@ -15,6 +15,7 @@ import numpy as np
 
 from .. import _validate
 from .gear import GearPair
+from .tooth_defects import MissingTooth, ToothCrack, ToothSpall
 
 GEARS = ("pinion", "wheel")
 
@@ -118,7 +119,9 @@ class DistributedDefect:
         return factors
 
 
-Defect = Union[LocalizedDefect, DistributedDefect]
+#: Any tooth defect: by severity (LocalizedDefect, DistributedDefect; every stiffness model but
+#: FourierStiffness) or by size (the geometric ones; PotentialEnergyStiffness only).
+Defect = Union[LocalizedDefect, DistributedDefect, ToothCrack, ToothSpall, MissingTooth]
 
 
 def _teeth(pair: GearPair, gear: str) -> int:

@@ -16,6 +16,7 @@ import numpy as np
 from .. import _gearcore, _validate
 from .defects import Defect, tooth_factors
 from .gear import GearPair
+from .potential_energy import PotentialEnergyStiffness
 
 
 def _check_levels(k_max: float, k_min: float, contact_ratio: float) -> None:
@@ -97,7 +98,8 @@ class FourierStiffness:
         return _gearcore.FourierMesh(self.k_max, self.k_min, self.contact_ratio, period, self.harmonics)
 
 
-Stiffness = Union[RectangularStiffness, FourierStiffness]
+#: Any mesh stiffness model that :func:`gearcore.simulate` takes.
+Stiffness = Union[RectangularStiffness, FourierStiffness, PotentialEnergyStiffness]
 
 
 def mesh_stiffness(
@@ -115,7 +117,8 @@ def mesh_stiffness(
     >>> k.tolist()
     [60000000.0, 30000000.0]
     """
-    if not isinstance(stiffness, (RectangularStiffness, FourierStiffness)):
-        raise TypeError(f"stiffness: expected RectangularStiffness or FourierStiffness, got {type(stiffness).__name__}")
+    if not isinstance(stiffness, (RectangularStiffness, FourierStiffness, PotentialEnergyStiffness)):
+        raise TypeError("stiffness: expected RectangularStiffness, FourierStiffness or PotentialEnergyStiffness, "
+                        f"got {type(stiffness).__name__}")
     times = _validate.float_array("t", t, (0, 1, 2))
     return stiffness.timeline(pair, speed_rpm, defects).stiffness_at(times.ravel()).reshape(times.shape)

@@ -1,8 +1,9 @@
 """Parameters of a run as plain JSON (HDF5 attributes, sweep manifests) and back.
 
-Gear pairs, stiffness models and defects are frozen dataclasses: they become
-``{"type": class name, **fields}``. A callable torque cannot be stored; it becomes
-``{"type": "callable", "repr": ...}`` and reads back as that description.
+Gear pairs, stiffness models, defects, loads and a run's parameter values (Case, Solver,
+Record) are frozen dataclasses: they become ``{"type": class name, **fields}``. A callable
+torque that is none of these cannot be stored; it becomes ``{"type": "callable", "repr": ...}``
+and reads back as a :class:`StoredTorque` holding that description.
 """
 
 from __future__ import annotations
@@ -11,17 +12,39 @@ import dataclasses
 import json
 import math
 import numbers
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ..model.defects import DistributedDefect, LocalizedDefect
-from ..model.gear import GearPair
-from ..model.stiffness import FourierStiffness, RectangularStiffness
+from ..dynamics.parameters import Case, Record, Solver
+from ..model import (
+    DistributedDefect,
+    FourierStiffness,
+    GearPair,
+    LocalizedDefect,
+    MissingTooth,
+    PotentialEnergyStiffness,
+    PumpTorque,
+    RectangularStiffness,
+    ToothCrack,
+    ToothSpall,
+)
 from ..signal.averaging import Welch
 
-_TYPES = {cls.__name__: cls for cls in (GearPair, RectangularStiffness, FourierStiffness, LocalizedDefect,
-                                        DistributedDefect, Welch)}
+_TYPES = {cls.__name__: cls for cls in (GearPair, RectangularStiffness, FourierStiffness, PotentialEnergyStiffness,
+                                        LocalizedDefect, DistributedDefect, ToothCrack, ToothSpall, MissingTooth,
+                                        PumpTorque, Welch, Case, Solver, Record)}
+
+
+@dataclass(frozen=True)
+class StoredTorque:
+    """A torque function read back from a file: only its description was stored."""
+
+    repr: str
+
+    def __call__(self, t: np.ndarray) -> np.ndarray:
+        raise TypeError(f"torque: {self.repr} was stored as its description only and cannot be evaluated")
 
 
 def plain(value: Any) -> Any:
@@ -42,15 +65,19 @@ def plain(value: Any) -> Any:
         return [plain(v) for v in value]
     if isinstance(value, dict):
         return {str(k): plain(v) for k, v in value.items()}
+    if isinstance(value, StoredTorque):
+        return {"type": "callable", "repr": value.repr}
     if callable(value):
         return {"type": "callable", "repr": repr(value)}
     raise TypeError(f"cannot describe a {type(value).__name__} as a parameter")
 
 
 def rebuild(value: Any) -> Any:
-    """The inverse of :func:`plain` (a callable stays its description)."""
+    """The inverse of :func:`plain` (a callable becomes a :class:`StoredTorque`)."""
     if isinstance(value, dict):
         kind = value.get("type")
+        if kind == "callable":
+            return StoredTorque(value["repr"])
         if kind in _TYPES:
             fields = {k: rebuild(v) for k, v in value.items() if k != "type"}
             return _TYPES[kind](**fields)

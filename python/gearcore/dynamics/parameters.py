@@ -1,0 +1,270 @@
+"""The parameters of a run as three frozen, validated values.
+
+- :class:`Case`, the physical case: the gear pair, its mesh stiffness and defects, the speed,
+  the load, the damping, and which dynamic model (the elastic mode or the two-DOF torsional
+  model);
+- :class:`Solver`, how it is integrated: Newmark or the exact step, the internal steps, the
+  Newmark parameters, threads, and the initial state;
+- :class:`Record`, what is kept of it: duration, sampling rate, discarded start-up, output
+  decimation, measurement noise.
+
+Each checks its own fields once, when it is made, and names the field at fault. What depends
+on more than one of them (a method that a stiffness model does not support, a default number
+of substeps) is checked or resolved when a run is built (:mod:`gearcore.dynamics.run`).
+:func:`gearcore.simulate` takes the same names as flat keywords and builds these values.
+
+Damping (the elastic mode's ratio zeta at the mean stiffness k_m, equivalent mass m_e):
+``"proportional"``: c(t) = mu k(t), mu = 2 zeta sqrt(m_e / k_m);
+``"constant"``: c = 2 zeta sqrt(k_m m_e).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+from typing import Callable, Mapping, Optional, Sequence, Union
+
+import numpy as np
+
+from .. import _validate
+from ..model import Defect, Stiffness
+from ..model.defects import DistributedDefect, LocalizedDefect
+from ..model.gear import GearPair
+from ..model.potential_energy import PotentialEnergyStiffness
+from ..model.stiffness import FourierStiffness, RectangularStiffness
+from ..model.tooth_defects import GEOMETRIC
+from .noise import check_noise
+
+#: A pinion torque: constant (N m) or a function of time (s, array) returning it.
+Torque = Union[float, Callable[[np.ndarray], np.ndarray]]
+
+MODELS = ("elastic", "torsional")
+DAMPING_LAWS = ("proportional", "constant")
+METHODS = ("newmark", "exact")
+STARTS = ("static", "periodic")
+
+
+@dataclass(frozen=True)
+class Case:
+    """A gear pair in steady running: what is simulated.
+
+    Parameters
+    ----------
+    pair : GearPair
+        Geometry and inertias (default: the paper's 22/44 teeth, module 2 mm).
+    stiffness : RectangularStiffness, FourierStiffness or PotentialEnergyStiffness
+        Mesh stiffness model (default: the paper's 6e7 / 3e7 N/m, eps = 1.66).
+    defects : sequence of defects
+        LocalizedDefect or DistributedDefect (severities; any stiffness model but
+        FourierStiffness), and with PotentialEnergyStiffness also ToothCrack, ToothSpall and
+        MissingTooth (sizes). Stored as a tuple.
+    speed_rpm : float
+        Pinion speed N1, rpm.
+    torque : float or callable
+        Pinion torque T1, N m (> 0), or a function of time t (s, array) returning it; a
+        function is sampled on the run's grid and taken as linear between samples.
+    damping_ratio : float
+        Damping ratio zeta of the elastic mode at the mean stiffness (>= 0).
+    damping : {"proportional", "constant"}
+        Mesh damping law (module docstring).
+    model : {"elastic", "torsional"}
+        The reduced one-DOF elastic mode (paper eq. 13) or the two-DOF torsional model (eq. 7);
+        they give the same q to rounding. FourierStiffness is elastic only.
+
+    Examples
+    --------
+    >>> case = Case(speed_rpm=800.0, defects=[LocalizedDefect("pinion", 0, 0.3)])
+    >>> case.defects
+    (LocalizedDefect(gear='pinion', tooth=0, severity=0.3),)
+    >>> round(case.mesh_frequency, 3)
+    293.333
+    """
+
+    pair: GearPair = field(default_factory=GearPair)
+    stiffness: Stiffness = field(default_factory=RectangularStiffness)
+    defects: Sequence[Defect] = ()
+    speed_rpm: float = 550.0
+    torque: Torque = 20.0
+    damping_ratio: float = 0.05
+    damping: str = "proportional"
+    model: str = "elastic"
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.pair, GearPair):
+            raise TypeError(f"pair: expected a GearPair, got {type(self.pair).__name__}")
+        if not isinstance(self.stiffness, (RectangularStiffness, FourierStiffness, PotentialEnergyStiffness)):
+            raise TypeError("stiffness: expected RectangularStiffness, FourierStiffness or PotentialEnergyStiffness, "
+                            f"got {type(self.stiffness).__name__}")
+        if isinstance(self.defects, (LocalizedDefect, DistributedDefect) + GEOMETRIC):
+            raise TypeError(f"defects: expected a sequence of defects, got one {type(self.defects).__name__}; "
+                            "write defects=[...]")
+        defects = tuple(self.defects)
+        smooth = isinstance(self.stiffness, PotentialEnergyStiffness)
+        for d in defects:
+            if isinstance(d, GEOMETRIC) and not smooth:
+                raise TypeError(f"defects: a {type(d).__name__} needs stiffness=PotentialEnergyStiffness(...); "
+                                "with this stiffness use LocalizedDefect or DistributedDefect")
+            if not isinstance(d, (LocalizedDefect, DistributedDefect) + GEOMETRIC):
+                raise TypeError(f"defects: expected LocalizedDefect or DistributedDefect items, got {type(d).__name__}")
+        object.__setattr__(self, "defects", defects)
+        object.__setattr__(self, "speed_rpm", _validate.positive("speed_rpm", self.speed_rpm))
+        if not callable(self.torque):
+            torque = _validate.real("torque", self.torque)
+            if torque <= 0.0:
+                raise ValueError(f"torque: expected a positive pinion torque (N m), got {torque}")
+            object.__setattr__(self, "torque", torque)
+        object.__setattr__(self, "damping_ratio", _validate.non_negative("damping_ratio", self.damping_ratio))
+        _validate.choice("damping", self.damping, DAMPING_LAWS)
+        _validate.choice("model", self.model, MODELS)
+        if self.model == "torsional" and isinstance(self.stiffness, FourierStiffness):
+            raise ValueError("stiffness: the torsional model needs RectangularStiffness or PotentialEnergyStiffness "
+                             "(FourierStiffness is elastic only)")
+
+    @property
+    def mesh_frequency(self) -> float:
+        """f_e = Z1 N1 / 60, Hz."""
+        return self.pair.mesh_frequency(self.speed_rpm)
+
+    @property
+    def smooth(self) -> bool:
+        """Whether the stiffness varies within each contact zone (PotentialEnergyStiffness)."""
+        return isinstance(self.stiffness, PotentialEnergyStiffness)
+
+    def damping_coefficients(self) -> tuple[float, float]:
+        """(constant, proportional) parts of the mesh damping c(k) = constant + proportional k,
+        in N s/m and s (module docstring)."""
+        m_e, k_m = self.pair.equivalent_mass, self.stiffness.mean
+        if self.damping == "proportional":
+            return 0.0, 2.0 * self.damping_ratio * math.sqrt(m_e / k_m)
+        return 2.0 * self.damping_ratio * math.sqrt(k_m * m_e), 0.0
+
+
+@dataclass(frozen=True)
+class Solver:
+    """How a run is integrated.
+
+    Parameters
+    ----------
+    method : {"newmark", "exact"}
+        Newmark (the paper's integrator), or the exact solution over each step (the
+        closed-form damped oscillator; the matrix exponential for the torsional model), which
+        has no discretisation error for a constant load and so needs no substeps.
+        RectangularStiffness only.
+    substeps : int, optional
+        Internal steps per sample of the grid ``fs``. Default (None): 1 for the exact method,
+        else 1000 steps per period of the fastest local natural frequency (189 at 20 kHz for
+        the paper's gears).
+    gamma, beta : float
+        Newmark parameters; the default (1/2, 1/4) is the average-acceleration rule.
+    threads : int
+        Threads for the record of the elastic model: more than one runs overlapped blocks in
+        parallel, equal to the one-thread run to 1e-12 of the response (not bit for bit).
+    start : {"static", "periodic"}
+        The initial state: the static deflection at rest (followed by a start-up transient),
+        or the periodic steady state found directly (no transient; elastic model and a
+        constant torque).
+    """
+
+    method: str = "newmark"
+    substeps: Optional[int] = None
+    gamma: float = 0.5
+    beta: float = 0.25
+    threads: int = 1
+    start: str = "static"
+
+    def __post_init__(self) -> None:
+        _validate.choice("method", self.method, METHODS)
+        if self.substeps is not None:
+            object.__setattr__(self, "substeps", _validate.integer("substeps", self.substeps, 1))
+        gamma, beta = _validate.real("gamma", self.gamma), _validate.real("beta", self.beta)
+        if not 0.5 <= gamma <= 1.0:
+            raise ValueError(f"gamma: expected a value in [0.5, 1], got {gamma}")
+        if not 0.0 < beta <= 0.5:
+            raise ValueError(f"beta: expected a value in (0, 0.5], got {beta}")
+        object.__setattr__(self, "gamma", gamma)
+        object.__setattr__(self, "beta", beta)
+        object.__setattr__(self, "threads", _validate.integer("threads", self.threads, 1))
+        _validate.choice("start", self.start, STARTS)
+
+
+@dataclass(frozen=True)
+class Record:
+    """What is kept of a run.
+
+    Parameters
+    ----------
+    duration : float
+        Length of the record, s.
+    fs : float
+        Sampling rate of the integration grid, Hz; the output has this rate unless
+        ``decimate`` > 1.
+    discard : float, optional
+        Start-up time simulated and dropped before the record, s. Default (None): 20 time
+        constants of the slowest decay (31 ms for the paper's case), 0 without damping or
+        from the periodic start.
+    decimate : int
+        Keep one sample of the grid in ``decimate`` (output rate fs / decimate).
+    antialias : bool
+        Low-pass filter before decimating (a centred 20 decimate + 1 tap Hamming FIR at the
+        output Nyquist frequency, as scipy.signal.decimate(ftype="fir"), no delay).
+    noise : mapping, optional
+        Additive white Gaussian measurement noise: standard deviation per quantity in its unit,
+        e.g. ``{"q": 1e-7, "acceleration": 5.0}``, added at the output rate.
+    seed : int, optional
+        Seed of the noise; without one, a run draws fresh entropy and records it.
+    """
+
+    duration: float = 2.0
+    fs: float = 20_000.0
+    discard: Optional[float] = None
+    decimate: int = 1
+    antialias: bool = True
+    noise: Optional[Mapping[str, float]] = None
+    seed: Optional[int] = None
+
+    def __post_init__(self) -> None:
+        duration = _validate.positive("duration", self.duration)
+        fs = _validate.positive("fs", self.fs)
+        if round(duration * fs) < 1:
+            raise ValueError(f"duration: expected at least one sample (duration * fs >= 1), got {duration} s at {fs} Hz")
+        object.__setattr__(self, "duration", duration)
+        object.__setattr__(self, "fs", fs)
+        if self.discard is not None:
+            object.__setattr__(self, "discard", _validate.non_negative("discard", self.discard))
+        object.__setattr__(self, "decimate", _validate.integer("decimate", self.decimate, 1))
+        if not isinstance(self.antialias, (bool, np.bool_)):
+            raise TypeError(f"antialias: expected True or False, got {type(self.antialias).__name__}")
+        object.__setattr__(self, "antialias", bool(self.antialias))
+        object.__setattr__(self, "noise", check_noise(self.noise))
+        if self.seed is not None:
+            object.__setattr__(self, "seed", _validate.integer("seed", self.seed, 0))
+
+    @property
+    def output_rate(self) -> float:
+        """fs / decimate, Hz."""
+        return self.fs / self.decimate
+
+
+
+def run_parameters(**keywords: object) -> tuple[Case, Solver, Record]:
+    """The three values from :func:`gearcore.simulate`'s flat keywords: each keyword goes to
+    the value that has a field of its name, the others keep their defaults.
+
+    Examples
+    --------
+    >>> case, solver, record = run_parameters(speed_rpm=800.0, method="exact", fs=50_000.0)
+    >>> case.speed_rpm, solver.method, record.fs
+    (800.0, 'exact', 50000.0)
+    """
+    parts: tuple[dict, dict, dict] = ({}, {}, {})
+    for name, value in keywords.items():
+        for part, kind in zip(parts, (Case, Solver, Record)):
+            if name in _FIELDS[kind]:
+                part[name] = value
+                break
+        else:
+            raise TypeError(f"{name}: not a parameter of a run; expected one of {', '.join(sum(_FIELDS.values(), ()))}")
+    return Case(**parts[0]), Solver(**parts[1]), Record(**parts[2])
+
+
+_FIELDS: dict[type, tuple[str, ...]] = {kind: tuple(f.name for f in fields(kind)) for kind in (Case, Solver, Record)}
