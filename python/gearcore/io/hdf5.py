@@ -144,7 +144,7 @@ def read_run(path: PathLike) -> SimulationResult:
 
     Examples
     --------
-    >>> import tempfile, os, gearcore
+    >>> import tempfile, os, gearcore, numpy as np
     >>> path = os.path.join(tempfile.mkdtemp(), "run.h5")
     >>> stored = gearcore.simulate(duration=0.01, out=path)
     >>> bool(np.array_equal(read_run(path).q, gearcore.simulate(duration=0.01).q))
