@@ -2,6 +2,6 @@
 directory of a sweep."""
 
 from .hdf5 import StoredRun, read_run
-from .records import read_record, save_npz, save_wav
+from .records import Recording, read_record, save_npz, save_wav
 
-__all__ = ["StoredRun", "read_record", "read_run", "save_npz", "save_wav"]
+__all__ = ["Recording", "StoredRun", "read_record", "read_run", "save_npz", "save_wav"]

@@ -20,12 +20,13 @@ from typing import Any, Optional, Union
 import numpy as np
 
 from ..dynamics.result import SimulationResult
+from .serialization import to_json
 
 QUANTITIES = ("q", "velocity", "acceleration", "stiffness", "mesh_force")
 
 
 @dataclass(frozen=True)
-class Record:
+class Recording:
     """A 1-D signal read from a file, with what the file says about it.
 
     Attributes
@@ -50,11 +51,13 @@ class Record:
 
 
 def save_npz(path: Union[str, Path], result: SimulationResult) -> Path:
-    """Write ``result``'s arrays and scalars to ``path`` (.npz)."""
+    """Write ``result``'s arrays and scalars to ``path`` (.npz), with its parameters (``case``,
+    ``solver``, ``record``) as JSON strings (:mod:`gearcore.io.serialization`)."""
     path = Path(path)
     arrays = {k: getattr(result, k) for k in ("t",) + QUANTITIES}
-    np.savez_compressed(path, **arrays, fs=result.fs, speed_rpm=result.case.speed_rpm, z1=result.case.pair.z1,
-                        z2=result.case.pair.z2, static_deflection=result.static_deflection)
+    parameters = {name: np.array(to_json(getattr(result, name))) for name in ("case", "solver", "record")}
+    np.savez_compressed(path, **arrays, **parameters, fs=result.fs, speed_rpm=result.case.speed_rpm,
+                        z1=result.case.pair.z1, z2=result.case.pair.z2, static_deflection=result.static_deflection)
     return path
 
 
@@ -72,7 +75,7 @@ def save_wav(path: Union[str, Path], x: np.ndarray, fs: float) -> Path:
     return path
 
 
-def _read_wav(path: Path) -> Record:
+def _read_wav(path: Path) -> Recording:
     with wave.open(str(path), "rb") as f:
         width, channels, rate, frames = f.getsampwidth(), f.getnchannels(), f.getframerate(), f.readframes(f.getnframes())
     if width not in (1, 2, 4):
@@ -81,10 +84,10 @@ def _read_wav(path: Path) -> Record:
     data = np.frombuffer(frames, dtype=dtype).astype(np.float64)
     if width == 1:
         data -= 128.0
-    return Record(x=data.reshape(-1, channels)[:, 0], fs=float(rate), name="channel 0")
+    return Recording(x=data.reshape(-1, channels)[:, 0], fs=float(rate), name="channel 0")
 
 
-def _read_npz(path: Path, key: Optional[str]) -> Record:
+def _read_npz(path: Path, key: Optional[str]) -> Recording:
     with np.load(path) as data:
         key = key or ("q" if "q" in data.files else data.files[0])
         if key not in data.files:
@@ -93,10 +96,10 @@ def _read_npz(path: Path, key: Optional[str]) -> Record:
         fs = float(data["fs"]) if "fs" in data.files else None
         speed = float(data["speed_rpm"]) if "speed_rpm" in data.files else None
         teeth = (int(data["z1"]), int(data["z2"])) if "z1" in data.files and "z2" in data.files else None
-    return Record(x=x, fs=fs, speed_rpm=speed, teeth=teeth, name=key)
+    return Recording(x=x, fs=fs, speed_rpm=speed, teeth=teeth, name=key)
 
 
-def _read_csv(path: Path, column: Optional[str]) -> Record:
+def _read_csv(path: Path, column: Optional[str]) -> Recording:
     opener = gzip.open if path.suffix == ".gz" else open
     with opener(path, "rt") as f:
         text = f.read()
@@ -117,11 +120,11 @@ def _read_csv(path: Path, column: Optional[str]) -> Record:
         index = int(column)
     else:
         raise ValueError(f"--column: {path} has no column {column!r} (columns: {', '.join(names)})")
-    return Record(x=data[:, index], fs=None, name=names[index])
+    return Recording(x=data[:, index], fs=None, name=names[index])
 
 
 def read_record(path: Union[str, Path], *, fs: Optional[float] = None, column: Optional[str] = None,
-                key: Optional[str] = None) -> Record:
+                key: Optional[str] = None) -> Recording:
     """Read one signal from a .npz, .wav or .csv(.gz) file.
 
     Parameters
@@ -136,7 +139,7 @@ def read_record(path: Union[str, Path], *, fs: Optional[float] = None, column: O
 
     Returns
     -------
-    Record
+    Recording
     """
     path = Path(path)
     if not path.is_file():
@@ -151,7 +154,7 @@ def read_record(path: Union[str, Path], *, fs: Optional[float] = None, column: O
     else:
         raise ValueError(f"{path}: expected a .npz, .wav, .csv or .csv.gz file")
     if fs is not None:
-        record = Record(x=record.x, fs=fs, speed_rpm=record.speed_rpm, teeth=record.teeth, name=record.name)
+        record = Recording(x=record.x, fs=fs, speed_rpm=record.speed_rpm, teeth=record.teeth, name=record.name)
     if record.fs is None:
         raise ValueError(f"--fs: {path} does not give its sampling rate; pass --fs in Hz")
     if record.x.size < 16 or not np.all(np.isfinite(record.x)):

@@ -17,24 +17,14 @@ from typing import Any
 
 import numpy as np
 
+from .. import model
 from ..dynamics.parameters import Case, Record, Solver
-from ..model import (
-    DistributedDefect,
-    FourierStiffness,
-    GearPair,
-    LocalizedDefect,
-    MissingTooth,
-    PotentialEnergyStiffness,
-    PumpTorque,
-    RectangularStiffness,
-    ToothCrack,
-    ToothSpall,
-)
 from ..signal.averaging import Welch
 
-_TYPES = {cls.__name__: cls for cls in (GearPair, RectangularStiffness, FourierStiffness, PotentialEnergyStiffness,
-                                        LocalizedDefect, DistributedDefect, ToothCrack, ToothSpall, MissingTooth,
-                                        PumpTorque, Welch, Case, Solver, Record)}
+#: The types a parameter may be: every class of gearcore.model, the Welch settings and a
+#: run's parameter values.
+_TYPES = {cls.__name__: cls for cls in [getattr(model, name) for name in model.__all__] + [Welch, Case, Solver, Record]
+          if isinstance(cls, type)}
 
 
 @dataclass(frozen=True)
