@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import gearcore
-from gearcore.diagnosis.condition_indicators import indicators as condition_indicators
+from gearcore.diagnosis.condition_indicators import record_indicators as condition_indicators
 
 #: Light cases: 0.1 s records at 10 kHz (about 30 ms each).
 BASE = dict(duration=0.1, fs=10_000.0)

@@ -28,7 +28,24 @@ from .. import _validate
 HARMONICS = 3
 
 
-def indicators(result: Any, harmonics: int = HARMONICS) -> dict[str, float]:
+def waveform_statistics(x: np.ndarray) -> dict[str, float]:
+    """The time-domain indicators of a record ``x`` (module docstring): mean, and of x with its
+    mean removed the RMS, the peak, the crest factor and the kurtosis (NaN for a constant).
+    The diagnosis (:func:`gearcore.diagnose`) reads the same ones."""
+    d = x - x.mean()
+    m2 = float(np.mean(d * d))
+    rms = float(np.sqrt(m2))
+    peak = float(np.max(np.abs(d)))
+    return {
+        "mean": float(x.mean()),
+        "rms": rms,
+        "peak": peak,
+        "crest": peak / rms if rms > 0 else float("nan"),
+        "kurtosis": float(np.mean(d**4) / m2**2) if m2 > 0 else float("nan"),
+    }
+
+
+def record_indicators(result: Any, harmonics: int = HARMONICS) -> dict[str, float]:
     """Condition indicators of a :class:`gearcore.SimulationResult` (module docstring).
 
     Parameters
@@ -44,8 +61,8 @@ def indicators(result: Any, harmonics: int = HARMONICS) -> dict[str, float]:
     Examples
     --------
     >>> import gearcore
-    >>> healthy = indicators(gearcore.simulate(duration=0.2))
-    >>> cracked = indicators(gearcore.simulate(duration=0.2,
+    >>> healthy = record_indicators(gearcore.simulate(duration=0.2))
+    >>> cracked = record_indicators(gearcore.simulate(duration=0.2,
     ...     defects=[gearcore.LocalizedDefect("pinion", 0, 0.3)]))
     >>> cracked["q_kurtosis"] > healthy["q_kurtosis"]
     True
@@ -55,17 +72,8 @@ def indicators(result: Any, harmonics: int = HARMONICS) -> dict[str, float]:
     t = np.asarray(result.t, dtype=float)
     if q.size < 2:
         raise ValueError(f"result: expected at least 2 samples, got {q.size}")
+    values = {f"q_{name}": value for name, value in waveform_statistics(q).items()}
     d = q - q.mean()
-    m2 = float(np.mean(d * d))
-    rms = float(np.sqrt(m2))
-    peak = float(np.max(np.abs(d)))
-    values = {
-        "q_mean": float(q.mean()),
-        "q_rms": rms,
-        "q_peak": peak,
-        "q_crest": peak / rms if rms > 0 else float("nan"),
-        "q_kurtosis": float(np.mean(d**4) / m2**2) if m2 > 0 else float("nan"),
-    }
     fe = result.mesh_frequency
     for k in range(1, harmonics + 1):
         amplitude = 2.0 / q.size * abs(np.sum(d * np.exp(-2j * np.pi * k * fe * t)))

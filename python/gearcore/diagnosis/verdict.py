@@ -49,6 +49,7 @@ from typing import Any, Optional, Union
 import numpy as np
 
 from .. import _validate
+from .condition_indicators import waveform_statistics
 from ..signal.cepstrum import power_cepstrum
 from ..model.gear import GearPair
 from ..signal.readings import gear_frequencies, rahmonic_amplitudes, sideband_amplitudes
@@ -176,10 +177,10 @@ def indicators(x: Any, fs: float, pair: GearPair, speed_rpm: float) -> Indicator
         raise ValueError(f"fs: {fs} Hz is too low to resolve the sidebands of the mesh frequency {g.fe:.4g} Hz")
     carriers = g.fe * np.arange(1, harmonics + 1)
 
-    d = x - x.mean()
-    rms = float(np.sqrt(np.mean(d**2)))
-    if rms == 0.0:
+    waveform = waveform_statistics(x)
+    if waveform["rms"] == 0.0:
         raise ValueError("x: expected a varying signal, got a constant")
+    d = x - waveform["mean"]
     f, S = power_spectrum(d, fs, window="hann", scaling="spectrum")
     tolerance = max(f[1] - f[0], 0.1 * g.f2)
     carrier_power = np.array([sideband_amplitudes(f, S, c, g.f1, [0], tolerance=tolerance).value[0] for c in carriers])
@@ -210,9 +211,9 @@ def indicators(x: Any, fs: float, pair: GearPair, speed_rpm: float) -> Indicator
         return cep(period) - 0.5 * (cep(period - te) + cep(period + te))
 
     return Indicators(
-        rms=rms,
-        kurtosis=float(np.mean(d**4) / rms**4),
-        crest_factor=float(np.max(np.abs(d)) / rms),
+        rms=waveform["rms"],
+        kurtosis=waveform["kurtosis"],
+        crest_factor=waveform["crest"],
         mesh_levels=np.sqrt(2.0 * carrier_power),
         mesh_rms=float(np.sqrt(carrier_energy)),
         sideband_ratio=total / carrier_energy if carrier_energy > 0 else float("nan"),

@@ -34,7 +34,7 @@ from ..io.serialization import to_json
 from .. import _validate
 from .._progress import progress_bar
 from ..model.defects import DistributedDefect, LocalizedDefect
-from ..diagnosis.condition_indicators import indicators
+from ..diagnosis.condition_indicators import record_indicators
 from .parameters import Case, Record, Solver
 from .simulation import simulate
 from ..io.sweep_store import SweepStore, case_id
@@ -108,7 +108,7 @@ def run_case(case: Mapping[str, Any], signals: Sequence[str], spectrum: Optional
         kwargs = case_arguments(case["parameters"])
         kwargs.pop("seed", None)  # the case's seed, given or derived, is case["seed"]
         result = simulate(**kwargs, seed=case["seed"], spectrum=spectrum)
-        outcome: dict[str, Any] = {"indicators": indicators(result),
+        outcome: dict[str, Any] = {"indicators": record_indicators(result),
                                    "signals": {name: getattr(result, name) for name in signals}}
         s = result.spectrum
         outcome["spectrum"] = None if s is None else {"f": s.f, "pxx": s.pxx, "quefrency": s.quefrency,
