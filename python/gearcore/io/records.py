@@ -54,10 +54,11 @@ def save_npz(path: Union[str, Path], result: SimulationResult) -> Path:
     """Write ``result``'s arrays and scalars to ``path`` (.npz), with its parameters (``case``,
     ``solver``, ``record``) as JSON strings (:mod:`gearcore.io.serialization`)."""
     path = Path(path)
-    arrays = {k: getattr(result, k) for k in ("t",) + QUANTITIES}
-    parameters = {name: np.array(to_json(getattr(result, name))) for name in ("case", "solver", "record")}
-    np.savez_compressed(path, **arrays, **parameters, fs=result.fs, speed_rpm=result.case.speed_rpm,
-                        z1=result.case.pair.z1, z2=result.case.pair.z2, static_deflection=result.static_deflection)
+    contents: dict[str, Any] = {k: getattr(result, k) for k in ("t",) + QUANTITIES}
+    contents.update({name: np.array(to_json(getattr(result, name))) for name in ("case", "solver", "record")})
+    contents.update(fs=result.fs, speed_rpm=result.case.speed_rpm, z1=result.case.pair.z1, z2=result.case.pair.z2,
+                    static_deflection=result.static_deflection)
+    np.savez_compressed(path, **contents)
     return path
 
 
