@@ -89,6 +89,54 @@ def newmark_cases(quick: bool) -> list[tuple[str, int, dict[str, Optional[Callab
     return cases
 
 
+def _newmark_record(double, single, double_fraction, mesh_period, m, mu, f, h, n, u0):
+    """What simulate returns at full rate (t, q, q', q'', k, mesh force), by the textbook loop
+    of peers._newmark_sdof: the numba user's way to the same six arrays."""
+    u, v, a = _loop(double, single, double_fraction, mesh_period, m, mu, f, h, n, u0)
+    t = np.empty(n)
+    k = np.empty(n)
+    force = np.empty(n)
+    z = double.size
+    for i in range(n):
+        t[i] = i * h
+        x = t[i] / mesh_period
+        cycle = int(x)
+        tooth = cycle % z if z > 1 else 0
+        k[i] = double[tooth] if x - cycle < double_fraction else single[tooth]
+        force[i] = k[i] * u[i] + mu * k[i] * v[i]
+    return t, u, v, a, k, force
+
+
+_loop = peers.newmark_sdof_numba
+newmark_record_numba = peers.numba.njit(cache=False)(_newmark_record) if peers.numba else None
+
+
+def simulate_cases(quick: bool) -> list[tuple[str, int, dict[str, Optional[Callable[[], object]]]]]:
+    """What a user calls: simulate, its record included, against its own kernel and numba."""
+    fs = 2e6
+    cases = []
+    for n in [10**5] if quick else [10**6, 10**7]:
+        args = peers.sdof_args(n, fs)
+        cases.append(("simulate, every step kept", n, {
+            "gearcore": lambda n=n: gearcore.simulate(duration=n / fs, fs=fs, substeps=1, discard=0.0),
+            "gearcore kernel": peers.gearcore_sdof_runner(n, fs),
+            "numba, the same arrays": (lambda a=args: newmark_record_numba(*a)) if peers.numba else None,
+        }))
+    n = round(0.5 * fs) if not quick else 10**5
+    # The potential-energy stiffness against the rectangular wave (the base of the ratio); a new
+    # stiffness object each call, so that its set-up (the energy quadrature) is timed too.
+    cases.append(("simulate, every step kept: stiffness models", n, {
+        "gearcore": lambda: gearcore.simulate(duration=n / fs, fs=fs, substeps=1, discard=0.0),
+        "gearcore potential energy": lambda: gearcore.simulate(duration=n / fs, fs=fs, substeps=1, discard=0.0,
+                                                               stiffness=gearcore.PotentialEnergyStiffness()),
+    }))
+    cases.append(("simulate() defaults, 2 s at 20 kHz: stiffness models", 40_000, {
+        "gearcore": lambda: gearcore.simulate(),
+        "gearcore potential energy": lambda: gearcore.simulate(stiffness=gearcore.PotentialEnergyStiffness()),
+    }))
+    return cases
+
+
 def cepstrum_cases(quick: bool) -> list[tuple[str, int, dict[str, Optional[Callable[[], object]]]]]:
     """The power cepstrum against the numpy.fft and scipy.fft compositions users write."""
     import scipy.fft as sfft
@@ -177,7 +225,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes only")
     args = parser.parse_args()
-    cases = newmark_cases(args.quick) + cepstrum_cases(args.quick)
+    cases = simulate_cases(args.quick) + newmark_cases(args.quick) + cepstrum_cases(args.quick)
     notes = []
     for target in (1e-3, 1e-6):
         matched, note = matched_accuracy_case(target)
@@ -194,7 +242,7 @@ def main() -> int:
             if run is None:
                 continue
             elapsed = base if impl == "gearcore" else best_time(run)
-            per = f" ({elapsed / size * 1e9:.1f} ns/step)" if "Newmark" in name else ""
+            per = f" ({elapsed / size * 1e9:.1f} ns/step)" if "Newmark" in name or "every step" in name else ""
             print(f"| {name} | {size:,} | {impl} | {elapsed * 1e3:.2f} ms{per} | {elapsed / base:.1f} |")
     print()
     print("Matched accuracy settings: " + " / ".join(notes) + ".")
