@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import doctest
 import math
 
 import numpy as np
@@ -10,14 +9,6 @@ import pytest
 
 import gearcore
 from gearcore import cli
-from gearcore.dynamics import integration, simulation
-from gearcore.model import defects, gear, stiffness
-
-
-@pytest.mark.parametrize("module", [gear, defects, stiffness, simulation, integration])
-def test_doc_examples_run(module):
-    failures, tried = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
-    assert tried > 0 and failures == 0
 
 
 def test_gear_pair_inertias_can_be_overridden_and_change_the_equivalent_mass():

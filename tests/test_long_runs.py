@@ -12,30 +12,15 @@ import sys
 import textwrap
 import time
 
-import doctest
-
 import numpy as np
 import pytest
 
 import gearcore
 from gearcore import _validate
-from gearcore.diagnosis import condition_indicators
-from gearcore.dynamics import decimation, streaming
-from gearcore.dynamics import sweeps
-from gearcore.io import hdf5
-from gearcore.signal import averaging as welch
 
 QUANTITIES = ("t", "q", "velocity", "acceleration", "stiffness", "mesh_force")
 TORSIONAL = QUANTITIES + ("theta1", "theta2", "omega1", "omega2")
 CRACK = (gearcore.LocalizedDefect("pinion", 3, 0.3),)
-
-
-@pytest.mark.parametrize("module", [condition_indicators, decimation, hdf5, streaming, sweeps, welch])
-def test_doc_examples_run(module):
-    if module is hdf5:
-        pytest.importorskip("h5py")
-    failures, tried = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
-    assert tried > 0 and failures == 0
 
 
 def pump(t):

@@ -1,7 +1,6 @@
 """Spectra and cepstra against independent references: scipy.signal, numpy FFT formulas,
 closed forms, and round trips."""
 
-import doctest
 
 import numpy as np
 import pytest
@@ -317,10 +316,3 @@ def test_sideband_and_rahmonic_readings_search_around_the_expected_place():
     np.testing.assert_allclose(r.position, [0.101, 0.202, 0.303])
     assert gearcore.strongest_period(tau, c, 0.05, 0.15) == pytest.approx(0.101)
     np.testing.assert_allclose(gearcore.order_axis([0.0, 64.5, 129.0], 2.015625), [0.0, 32.0, 64.0])
-
-
-@pytest.mark.parametrize("module", [gearcore.signal.spectrum, gearcore.signal.cepstrum, gearcore.signal.readings])
-def test_docstring_examples(module):
-    names = {name: getattr(gearcore, name) for name in gearcore.__all__}
-    result = doctest.testmod(module, extraglobs={"np": np, **names}, optionflags=doctest.NORMALIZE_WHITESPACE)
-    assert result.attempted > 0 and result.failed == 0

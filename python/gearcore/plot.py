@@ -204,7 +204,7 @@ def plot_zoom(x: Any, fs: float, gear: GearFrequencies, *, harmonic: int = 1, ha
     >>> r = gearcore.simulate(duration=1.0)
     >>> g = gearcore.gear_frequencies(r.pair, r.speed_rpm)
     >>> ax = gearcore.plot.plot_zoom(r.q, r.fs, g)
-    >>> ax.get_xlim()[0] < g.fe < ax.get_xlim()[1]
+    >>> bool(ax.get_xlim()[0] < g.fe < ax.get_xlim()[1])
     True
     """
     ax, known = _axes(ax), _gear(gear)
