@@ -20,6 +20,7 @@ def paper(tmp_path_factory):
     return out, json.loads((out / "summary.json").read_text())
 
 
+@pytest.mark.slow
 def test_paper_run_writes_figures_summary_and_table(paper):
     out, _ = paper
     for name in ("fig3_stiffness_and_error", "fig4_healthy", "fig5_localised", "fig6_distributed_some",
@@ -28,6 +29,7 @@ def test_paper_run_writes_figures_summary_and_table(paper):
     assert "localised defect on the pinion" in (out / "signatures.txt").read_text()
 
 
+@pytest.mark.slow
 def test_localised_defect_raises_the_pinion_rahmonic_and_the_sidebands(paper):
     _, s = paper
     ratio = s["cases"]["localised"]["ratio_to_healthy"]
@@ -36,6 +38,7 @@ def test_localised_defect_raises_the_pinion_rahmonic_and_the_sidebands(paper):
     assert s["cases"]["localised"]["diagnosis"]["verdict"] == "localised defect on the pinion"
 
 
+@pytest.mark.slow
 def test_distributed_defects_follow_the_paper(paper):
     _, s = paper
     some = s["cases"]["distributed_some"]
@@ -59,6 +62,7 @@ def test_flags_change_the_run(tmp_path):
     assert not list(tmp_path.glob("*.png"))
 
 
+@pytest.mark.slow
 def test_simulate_then_analyze(tmp_path, capsys):
     npz, wav = tmp_path / "crack.npz", tmp_path / "pump.wav"
     assert main(["simulate", "--case", "localised", "-o", str(npz)]) == 0
@@ -108,6 +112,7 @@ def test_errors_are_one_line(argv, status, message, capsys):
     assert err.count("\n") == 0 and message in err and err.startswith("gearcore: error:")
 
 
+@pytest.mark.slow
 def test_argument_errors_and_no_arguments_from_a_shell(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "gearcore", "paper", "--speed", "fast"], capture_output=True, text=True)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "Traceback" not in bad.stderr

@@ -39,6 +39,7 @@ def solve_ivp_reference(result: gearcore.SimulationResult, timeline) -> np.ndarr
     return q
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("damping", ["proportional", "constant"])
 @pytest.mark.parametrize("defects", [(), (gearcore.LocalizedDefect("pinion", 2, 0.3),),
                                      (gearcore.DistributedDefect("wheel", severity=0.1),)], ids=["healthy", "crack", "wear"])

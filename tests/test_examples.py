@@ -9,6 +9,7 @@ import pytest
 EXAMPLES = Path(__file__).parent.parent / "examples"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("script, args, expect", [
     ("reproduce_figure5.py", ["fig5.png"], "cepstrum at 1/f1"),
     ("crack_severity_sweep.py", [], "localised defect on the pinion"),

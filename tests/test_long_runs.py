@@ -241,6 +241,7 @@ def test_ctrl_c_stops_a_run_within_half_a_second_and_leaves_a_readable_file(tmp_
     h5py = pytest.importorskip("h5py")
     pytest.importorskip("tqdm")
     path = str(tmp_path / "long.h5")
+@pytest.mark.slow
     child = _child(INTERRUPTED, path)
     assert child.stdout.readline().strip() == "ready"
     time.sleep(1.0)  # some chunks into the run
@@ -288,6 +289,7 @@ def test_a_run_of_1e8_internal_steps_keeps_resident_memory_under_300_mb(tmp_path
     pytest.importorskip("h5py")
     if not os.path.exists("/proc/self/status"):
         pytest.skip("reads the peak resident memory from /proc (Linux)")
+@pytest.mark.slow
     child = _child(LONG_RUN, str(tmp_path / "long.h5"))
     out, err = child.communicate(timeout=120)
     assert child.returncode == 0, err

@@ -44,6 +44,7 @@ def peak_growth(fs: float, substeps: int, n_out: int) -> tuple[int, int]:
 linux_only = pytest.mark.skipif(sys.platform != "linux", reason="reads /proc/self/status")
 
 
+@pytest.mark.slow
 @linux_only
 def test_a_long_run_holds_at_most_1_2_times_the_arrays_it_returns():
     grown, returned = peak_growth(fs=2e6, substeps=1, n_out=10**7)  # u, v, a of 1e7 steps: 240 MB
@@ -52,6 +53,7 @@ def test_a_long_run_holds_at_most_1_2_times_the_arrays_it_returns():
     assert grown <= 1.2 * returned, f"peak grew by {grown / 1e6:.0f} MB for {returned / 1e6:.0f} MB returned"
 
 
+@pytest.mark.slow
 @linux_only
 def test_a_decimated_run_never_holds_its_internal_steps():
     grown, returned = peak_growth(fs=20_000.0, substeps=1000, n_out=10**5)  # 1e8 internal steps
@@ -76,6 +78,7 @@ print(during - before, resident() - before)
 """
 
 
+@pytest.mark.slow
 @linux_only
 def test_freed_outputs_keep_at_most_64_mib():
     """Large outputs are kept when freed, for the next ones (rust/src/bindings/output_memory.rs),
@@ -96,6 +99,7 @@ def test_two_threads_agree_with_one_to_1e_12_and_bad_thread_counts_are_named():
         gearcore.simulate(duration=0.01, model="torsional", threads=2)
 
 
+@pytest.mark.slow
 @linux_only
 def test_populating_pages_ahead_changes_no_value_even_of_freed_arrays():
     """_gearcore.populate faults pages in on a thread of its own (simulate's record): it must

@@ -356,6 +356,7 @@ def test_newmark_sdof_free_and_forced_match_closed_form_and_solve_ivp():
     np.testing.assert_allclose(u[::100], sol.y[0], rtol=0, atol=1e-5 * scale)
 
 
+@pytest.mark.slow
 def test_simulate_with_constant_stiffness_matches_closed_form_and_solve_ivp():
     k = K_M
     stiffness = RectangularStiffness(k_max=k, k_min=k)
@@ -386,6 +387,7 @@ def test_simulate_with_constant_stiffness_matches_closed_form_and_solve_ivp():
     np.testing.assert_allclose(result.velocity, sol.y[1], rtol=0, atol=1e-7 * STATIC * 2 * math.pi * 3426)
 
 
+@pytest.mark.slow
 def test_simulate_with_constant_stiffness_and_fast_load_matches_solve_ivp():
     # A load at 1.5 kHz, between f_e harmonics and f0: the sampled (piecewise linear) load is
     # the reference's input, integrated adaptively to 1e-10.
@@ -407,6 +409,7 @@ def test_simulate_with_constant_stiffness_and_fast_load_matches_solve_ivp():
     assert err < 1e-5
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", ["elastic", "torsional"])
 def test_sampled_load_with_defect_matches_solve_ivp_segment_by_segment(model):
     # A load torque with a 1 kHz component on the cracked-tooth mesh: solve_ivp restarted at
@@ -547,6 +550,7 @@ def test_simulate_when_breakpoints_fall_on_samples_has_no_glitch():
 
 
 def test_simulate_fourier_stiffness_matches_solve_ivp():
+@pytest.mark.slow
     # The smooth series (eq. 4, 5 harmonics), proportional damping c = mu k(t).
     stiffness = FourierStiffness(harmonics=5)
     result = simulate(stiffness=stiffness, duration=0.02, discard=0.01)

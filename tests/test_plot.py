@@ -26,6 +26,7 @@ def marks(ax, family):
     return sorted(float(np.asarray(line.get_xdata())[0]) for line in ax.lines if line.get_gid() == family)
 
 
+@pytest.mark.slow
 def test_import_gearcore_does_not_import_matplotlib():
     code = "import sys, gearcore; assert 'matplotlib' not in sys.modules; gearcore.plot; assert 'matplotlib' in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True)

@@ -6,12 +6,14 @@ import sys
 import pytest
 
 
+@pytest.mark.slow
 def test_extension_stubs_match_the_compiled_module():
     pytest.importorskip("mypy")
     run = subprocess.run([sys.executable, "-m", "mypy.stubtest", "gearcore._gearcore"], capture_output=True, text=True)
     assert run.returncode == 0, run.stdout + run.stderr
 
 
+@pytest.mark.slow
 def test_the_installed_package_type_checks():
     pytest.importorskip("mypy")
     run = subprocess.run([sys.executable, "-m", "mypy", "-p", "gearcore", "--ignore-missing-imports", "--no-incremental"],

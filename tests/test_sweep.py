@@ -67,6 +67,7 @@ def table_numbers(result):
     return {row["case"]: tuple(float(row[name]) for name in INDICATORS) for row in table}
 
 
+@pytest.mark.slow
 def test_threads_one_worker_and_a_dask_cluster_give_the_same_numbers():
     distributed = pytest.importorskip("distributed")
     cases = light_grid() + [dict(BASE, severity=1.5)]
@@ -156,6 +157,7 @@ KILLED = """
 """
 
 
+@pytest.mark.slow
 def test_a_killed_sweep_resumes_without_recomputing_finished_cases(tmp_path):
     out = tmp_path / "sweep"
     child = subprocess.Popen([sys.executable, "-c", textwrap.dedent(KILLED), str(out)], stderr=subprocess.DEVNULL)
