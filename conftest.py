@@ -6,6 +6,7 @@ import importlib.util
 import os
 import sys
 
+import numpy as np
 import pytest
 
 # gearcore.plot imports pyplot, whose default backend may want a display (none in CI).
@@ -29,6 +30,9 @@ def _doctest_scope(request: pytest.FixtureRequest):
     if test is None:
         yield
         return
+    # numpy as np in every example, as numpy's own doctests have it: io.hdf5 imports np only for
+    # its example, which an unused-import fix would otherwise break.
+    test.globs.setdefault("np", np)
     if any(test.name.startswith(module + ".") for module in PUBLIC_NAMES_IN_SCOPE):
         import gearcore
 

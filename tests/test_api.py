@@ -53,7 +53,8 @@ def test_simulate_result_shapes_times_and_parameters():
     assert set(np.unique(r.stiffness)) == {3e7, 6e7}
     assert r.theta1 is None and r.model == "elastic"
     assert r.static_deflection == pytest.approx(20.0 / gearcore.GearPair().base_radius1 / 4.98e7)
-    expected_force = r.stiffness * r.q + 2 * 0.05 * math.sqrt(r.pair.equivalent_mass / 4.98e7) * r.stiffness * r.velocity
+    mu = 2 * 0.05 * math.sqrt(r.pair.equivalent_mass / 4.98e7)
+    expected_force = r.stiffness * r.q + mu * r.stiffness * r.velocity
     assert np.allclose(r.mesh_force, expected_force, rtol=1e-12)
 
 
@@ -68,7 +69,8 @@ def test_torsional_result_has_the_angles_and_their_rates():
 def test_fluctuating_torque_puts_its_frequency_into_the_response():
     f_i = 27.5  # the injection pump of the paper's experiment, 6 f2
     steady = gearcore.simulate(duration=1.0, fs=5000.0, substeps=40)
-    pumped = gearcore.simulate(duration=1.0, fs=5000.0, substeps=40, torque=lambda t: 20.0 * (1 + 0.2 * np.sin(2 * np.pi * f_i * t)))
+    pumped = gearcore.simulate(duration=1.0, fs=5000.0, substeps=40,
+                               torque=lambda t: 20.0 * (1 + 0.2 * np.sin(2 * np.pi * f_i * t)))
     spectrum = lambda q: np.abs(np.fft.rfft(q - q.mean())) / q.size  # noqa: E731
     i = round(f_i * 1.0)  # 1 Hz resolution
     assert spectrum(pumped.q)[i] > 100 * spectrum(steady.q)[i]
@@ -86,7 +88,8 @@ def test_fourier_stiffness_approaches_the_rectangular_response_with_more_harmoni
     rect = gearcore.simulate(duration=0.05, substeps=50, discard=0.05)
     errors = []
     for n in (5, 50):
-        smooth = gearcore.simulate(stiffness=gearcore.FourierStiffness(harmonics=n), duration=0.05, substeps=50, discard=0.05)
+        smooth = gearcore.simulate(stiffness=gearcore.FourierStiffness(harmonics=n), duration=0.05, substeps=50,
+                                   discard=0.05)
         errors.append(np.abs(smooth.q - rect.q).max() / rect.static_deflection)
     assert errors[1] < errors[0] / 3
 

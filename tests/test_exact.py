@@ -42,7 +42,8 @@ def solve_ivp_reference(result: gearcore.SimulationResult, timeline) -> np.ndarr
 @pytest.mark.slow
 @pytest.mark.parametrize("damping", ["proportional", "constant"])
 @pytest.mark.parametrize("defects", [(), (gearcore.LocalizedDefect("pinion", 2, 0.3),),
-                                     (gearcore.DistributedDefect("wheel", severity=0.1),)], ids=["healthy", "crack", "wear"])
+                                     (gearcore.DistributedDefect("wheel", severity=0.1),)],
+                         ids=["healthy", "crack", "wear"])
 def test_exact_method_matches_solve_ivp_to_1e_10_of_the_static_deflection(defects, damping):
     result = gearcore.simulate(defects=defects, damping=damping, method="exact", duration=0.03, discard=0.0)
     timeline = result.stiffness_model.timeline(result.pair, result.speed_rpm, defects)

@@ -101,7 +101,8 @@ def test_arguments_are_checked_when_simulate_chunks_is_called():
 def test_antialias_taps_are_scipys_decimation_filter():
     signal_ = pytest.importorskip("scipy.signal")
     for d in (2, 5, 10):
-        assert np.allclose(gearcore.dynamics.decimation.antialias_taps(d), signal_.firwin(20 * d + 1, 1.0 / d, window="hamming"),
+        taps = gearcore.dynamics.decimation.antialias_taps(d)
+        assert np.allclose(taps, signal_.firwin(20 * d + 1, 1.0 / d, window="hamming"),
                            rtol=0, atol=1e-15)
 
 
@@ -116,7 +117,8 @@ def test_decimated_output_is_the_filtered_full_rate_record():
     half = 10 * d
     longer = gearcore.simulate(duration=0.05 + 2 * half / full.fs, defects=CRACK, discard=0.05 - half / full.fs)
     assert longer.t[half] == pytest.approx(full.t[0], abs=1e-12)
-    reference = np.convolve(longer.q, gearcore.dynamics.decimation.antialias_taps(d), mode="valid")[::d][: decimated.q.size]
+    taps = gearcore.dynamics.decimation.antialias_taps(d)
+    reference = np.convolve(longer.q, taps, mode="valid")[::d][: decimated.q.size]
     assert np.allclose(decimated.q, reference, rtol=0, atol=1e-12 * np.abs(full.q).max())
     # The filter removes the content above the new Nyquist frequency that picking aliases.
     assert not np.allclose(decimated.q, picked.q, rtol=0, atol=1e-3 * full.static_deflection)
@@ -153,7 +155,8 @@ def test_welch_accumulator_does_not_depend_on_the_chunking():
     x = np.random.default_rng(1).standard_normal(10_000)
     results = []
     for pieces in (1, 3, 997):
-        acc = gearcore.signal.averaging.WelchAccumulator(1000.0, gearcore.Welch(nperseg=256, scaling="spectrum", window="hamming"))
+        settings = gearcore.Welch(nperseg=256, scaling="spectrum", window="hamming")
+        acc = gearcore.signal.averaging.WelchAccumulator(1000.0, settings)
         for piece in np.array_split(x, pieces):
             acc.update(piece)
         results.append(acc.result())
@@ -214,7 +217,8 @@ def test_hdf5_file_holds_the_record_units_and_parameters(tmp_path):
         assert f["q"].maxshape == (None,) and f["q"].chunks is not None
         parameters = json.loads(f.attrs["parameters"])
         assert parameters["defects"][0] == {"type": "LocalizedDefect", "gear": "pinion", "tooth": 3, "severity": 0.3}
-        assert f.attrs["fs"] == 10_000.0 and f.attrs["seed"] == 4 and f.attrs["gearcore_version"] == gearcore.__version__
+        assert f.attrs["fs"] == 10_000.0 and f.attrs["seed"] == 4
+        assert f.attrs["gearcore_version"] == gearcore.__version__
     loaded = gearcore.read_run(stored.path)
     for name in TORSIONAL:
         assert np.array_equal(getattr(loaded, name), getattr(memory, name)), name
@@ -237,11 +241,11 @@ INTERRUPTED = """
 """
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_a_run_within_half_a_second_and_leaves_a_readable_file(tmp_path):
     h5py = pytest.importorskip("h5py")
     pytest.importorskip("tqdm")
     path = str(tmp_path / "long.h5")
-@pytest.mark.slow
     child = _child(INTERRUPTED, path)
     assert child.stdout.readline().strip() == "ready"
     time.sleep(1.0)  # some chunks into the run
@@ -285,11 +289,11 @@ LONG_RUN = """
 """
 
 
+@pytest.mark.slow
 def test_a_run_of_1e8_internal_steps_keeps_resident_memory_under_300_mb(tmp_path):
     pytest.importorskip("h5py")
     if not os.path.exists("/proc/self/status"):
         pytest.skip("reads the peak resident memory from /proc (Linux)")
-@pytest.mark.slow
     child = _child(LONG_RUN, str(tmp_path / "long.h5"))
     out, err = child.communicate(timeout=120)
     assert child.returncode == 0, err

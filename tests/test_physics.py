@@ -15,7 +15,6 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-import gearcore
 from gearcore import (
     DistributedDefect,
     FourierStiffness,
@@ -169,7 +168,8 @@ FRACTIONS = np.array([0.01, 0.2, 0.5, 0.659, 0.661, 0.8, 0.99])
 
 def probe_times(n_cycles, first_cycle=0):
     cycles = np.arange(first_cycle, first_cycle + n_cycles)
-    return ((cycles[:, None] + FRACTIONS[None, :]) * T_E).ravel(), np.repeat(cycles, FRACTIONS.size), np.tile(FRACTIONS, n_cycles)
+    times = ((cycles[:, None] + FRACTIONS[None, :]) * T_E).ravel()
+    return times, np.repeat(cycles, FRACTIONS.size), np.tile(FRACTIONS, n_cycles)
 
 
 def expected_levels(cycles, fractions, mult):
@@ -280,10 +280,9 @@ def test_fourier_stiffness_is_paper_eq_4():
     dk = K_MAX - K_MIN
     i = np.arange(1, harmonics + 1)[:, None]
     phase = 2 * np.pi * i * t[None, :] / T_E
-    series = K_M + dk / np.pi * np.sum(
-        (np.sin(2 * np.pi * i * (EPS - 1)) * np.cos(phase) + (1 - np.cos(2 * np.pi * i * (EPS - 1))) * np.sin(phase)) / i,
-        axis=0,
-    )
+    angle = 2 * np.pi * i * (EPS - 1)
+    terms = (np.sin(angle) * np.cos(phase) + (1 - np.cos(angle)) * np.sin(phase)) / i
+    series = K_M + dk / np.pi * np.sum(terms, axis=0)
     np.testing.assert_allclose(mesh_stiffness(t, stiffness=FourierStiffness(harmonics=harmonics)), series, rtol=1e-12)
 
 
@@ -303,7 +302,8 @@ def test_torsional_and_elastic_models_agree_to_rounding(damping):
     np.testing.assert_allclose(torsional.velocity, elastic.velocity, rtol=0, atol=1e-11 * STATIC * w0)
     np.testing.assert_allclose(torsional.acceleration, elastic.acceleration, rtol=0, atol=1e-11 * STATIC * w0**2)
     np.testing.assert_allclose(R1 * torsional.theta1 + R2 * torsional.theta2, torsional.q, rtol=0, atol=1e-14 * STATIC)
-    np.testing.assert_allclose(R1 * torsional.omega1 + R2 * torsional.omega2, torsional.velocity, rtol=0, atol=1e-14 * STATIC * w0)
+    np.testing.assert_allclose(R1 * torsional.omega1 + R2 * torsional.omega2, torsional.velocity,
+                               rtol=0, atol=1e-14 * STATIC * w0)
     # The rigid-body mode (r1 theta1 = -r2 theta2, M-orthogonal coordinate J1 theta1 / r1 -
     # J2 theta2 / r2) is not forced: it moves only by rounding.
     rigid = J1 * torsional.theta1 / R1 - J2 * torsional.theta2 / R2
@@ -463,7 +463,8 @@ def test_newmark_matrices_match_solve_ivp_on_a_damped_three_dof_system():
         return np.concatenate([y[3:], minv @ (f - c @ y[3:] - k @ y[:3])])
 
     every = 50
-    sol = solve_ivp(rhs, (0, t[-1]), np.concatenate([u0, v0]), t_eval=t[::every], method="DOP853", rtol=1e-11, atol=1e-14)
+    sol = solve_ivp(rhs, (0, t[-1]), np.concatenate([u0, v0]), t_eval=t[::every], method="DOP853",
+                    rtol=1e-11, atol=1e-14)
     scale = np.max(np.abs(sol.y[:3]))
     np.testing.assert_allclose(u[::every], sol.y[:3].T, rtol=0, atol=2e-5 * scale)
     np.testing.assert_allclose(v[::every], sol.y[3:].T, rtol=0, atol=2e-5 * scale * 250)
@@ -549,8 +550,8 @@ def test_simulate_when_breakpoints_fall_on_samples_has_no_glitch():
     np.testing.assert_array_equal(result.stiffness, expected)
 
 
-def test_simulate_fourier_stiffness_matches_solve_ivp():
 @pytest.mark.slow
+def test_simulate_fourier_stiffness_matches_solve_ivp():
     # The smooth series (eq. 4, 5 harmonics), proportional damping c = mu k(t).
     stiffness = FourierStiffness(harmonics=5)
     result = simulate(stiffness=stiffness, duration=0.02, discard=0.01)

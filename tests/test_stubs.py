@@ -16,6 +16,6 @@ def test_extension_stubs_match_the_compiled_module():
 @pytest.mark.slow
 def test_the_installed_package_type_checks():
     pytest.importorskip("mypy")
-    run = subprocess.run([sys.executable, "-m", "mypy", "-p", "gearcore", "--ignore-missing-imports", "--no-incremental"],
-                         capture_output=True, text=True)
+    command = [sys.executable, "-m", "mypy", "-p", "gearcore", "--ignore-missing-imports", "--no-incremental"]
+    run = subprocess.run(command, capture_output=True, text=True)
     assert run.returncode == 0, run.stdout + run.stderr

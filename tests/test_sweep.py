@@ -74,8 +74,8 @@ def test_threads_one_worker_and_a_dask_cluster_give_the_same_numbers():
     threads = gearcore.sweep(cases, workers=2)
     serial = gearcore.sweep(cases, workers=1)
     # Worker processes: the cases and the results cross the process boundary pickled.
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster, \
-            distributed.Client(cluster) as client:
+    cluster_options = dict(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0")
+    with distributed.LocalCluster(**cluster_options) as cluster, distributed.Client(cluster) as client:
         clustered = gearcore.sweep(cases, client=client, batch_size=3)
     assert threads.computed == serial.computed == clustered.computed == len(cases) == 9
     numbers = table_numbers(threads)

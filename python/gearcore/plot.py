@@ -21,16 +21,17 @@ is loaded on first use).
 
 from __future__ import annotations
 
-from typing import Any, Optional, Sequence, Union
+from collections.abc import Sequence
+from typing import Any, Optional, Union
 
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from . import _validate
+from .dynamics.simulation import SimulationResult
 from .signal.cepstrum import power_cepstrum
 from .signal.readings import GearFrequencies
-from .dynamics.simulation import SimulationResult
 from .signal.spectrum import power_spectrum, zoom_spectrum
 
 #: Colours of the marked families (matplotlib's tab palette).
@@ -47,7 +48,8 @@ def _axes(ax: Optional[Axes]) -> Axes:
 
 def _gear(gear: Optional[GearFrequencies]) -> Optional[GearFrequencies]:
     if gear is not None and not isinstance(gear, GearFrequencies):
-        raise TypeError(f"gear: expected GearFrequencies (gearcore.gear_frequencies) or None, got {type(gear).__name__}")
+        raise TypeError(
+            f"gear: expected GearFrequencies (gearcore.gear_frequencies) or None, got {type(gear).__name__}")
     return gear
 
 
