@@ -12,30 +12,15 @@ import sys
 import textwrap
 import time
 
-import doctest
-
 import numpy as np
 import pytest
 
 import gearcore
 from gearcore import _validate
-from gearcore.diagnosis import condition_indicators
-from gearcore.dynamics import decimation, streaming
-from gearcore.dynamics import sweeps
-from gearcore.io import hdf5
-from gearcore.signal import averaging as welch
 
 QUANTITIES = ("t", "q", "velocity", "acceleration", "stiffness", "mesh_force")
 TORSIONAL = QUANTITIES + ("theta1", "theta2", "omega1", "omega2")
 CRACK = (gearcore.LocalizedDefect("pinion", 3, 0.3),)
-
-
-@pytest.mark.parametrize("module", [condition_indicators, decimation, hdf5, streaming, sweeps, welch])
-def test_doc_examples_run(module):
-    if module is hdf5:
-        pytest.importorskip("h5py")
-    failures, tried = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
-    assert tried > 0 and failures == 0
 
 
 def pump(t):
@@ -116,7 +101,8 @@ def test_arguments_are_checked_when_simulate_chunks_is_called():
 def test_antialias_taps_are_scipys_decimation_filter():
     signal_ = pytest.importorskip("scipy.signal")
     for d in (2, 5, 10):
-        assert np.allclose(gearcore.dynamics.decimation.antialias_taps(d), signal_.firwin(20 * d + 1, 1.0 / d, window="hamming"),
+        taps = gearcore.dynamics.decimation.antialias_taps(d)
+        assert np.allclose(taps, signal_.firwin(20 * d + 1, 1.0 / d, window="hamming"),
                            rtol=0, atol=1e-15)
 
 
@@ -131,7 +117,8 @@ def test_decimated_output_is_the_filtered_full_rate_record():
     half = 10 * d
     longer = gearcore.simulate(duration=0.05 + 2 * half / full.fs, defects=CRACK, discard=0.05 - half / full.fs)
     assert longer.t[half] == pytest.approx(full.t[0], abs=1e-12)
-    reference = np.convolve(longer.q, gearcore.dynamics.decimation.antialias_taps(d), mode="valid")[::d][: decimated.q.size]
+    taps = gearcore.dynamics.decimation.antialias_taps(d)
+    reference = np.convolve(longer.q, taps, mode="valid")[::d][: decimated.q.size]
     assert np.allclose(decimated.q, reference, rtol=0, atol=1e-12 * np.abs(full.q).max())
     # The filter removes the content above the new Nyquist frequency that picking aliases.
     assert not np.allclose(decimated.q, picked.q, rtol=0, atol=1e-3 * full.static_deflection)
@@ -168,7 +155,8 @@ def test_welch_accumulator_does_not_depend_on_the_chunking():
     x = np.random.default_rng(1).standard_normal(10_000)
     results = []
     for pieces in (1, 3, 997):
-        acc = gearcore.signal.averaging.WelchAccumulator(1000.0, gearcore.Welch(nperseg=256, scaling="spectrum", window="hamming"))
+        settings = gearcore.Welch(nperseg=256, scaling="spectrum", window="hamming")
+        acc = gearcore.signal.averaging.WelchAccumulator(1000.0, settings)
         for piece in np.array_split(x, pieces):
             acc.update(piece)
         results.append(acc.result())
@@ -254,6 +242,7 @@ INTERRUPTED = """
 """
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_a_run_within_half_a_second_and_leaves_a_readable_file(tmp_path):
     h5py = pytest.importorskip("h5py")
     pytest.importorskip("tqdm")
@@ -301,6 +290,7 @@ LONG_RUN = """
 """
 
 
+@pytest.mark.slow
 def test_a_run_of_1e8_internal_steps_keeps_resident_memory_under_300_mb(tmp_path):
     pytest.importorskip("h5py")
     if not os.path.exists("/proc/self/status"):

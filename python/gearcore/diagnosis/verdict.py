@@ -260,7 +260,7 @@ def diagnose(
     --------
     >>> import gearcore
     >>> crack = gearcore.simulate(defects=[gearcore.LocalizedDefect("wheel", 5, 0.3)])
-    >>> gearcore.diagnose(crack.q, crack.fs, crack.pair, crack.speed_rpm).verdict
+    >>> gearcore.diagnose(crack.q, crack.fs, crack.case.pair, crack.case.speed_rpm).verdict
     'localised defect on the wheel'
     """
     ind = indicators(x, fs, pair, speed_rpm)
