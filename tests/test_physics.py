@@ -586,8 +586,10 @@ def test_simulate_defaults_accuracy_against_a_much_finer_run_and_the_exact_solut
     err_fine_exact = np.max(np.abs(fine.q - q[1:])) / result.static_deflection
     span = (result.q.min() / STATIC, result.q.max() / STATIC)
     message = (
-        f"simulate() defaults (substeps={result.solver.substeps}, {result.solver.substeps * result.fs:.3g} Hz internal, "
-        f"{result.solver.substeps * result.fs * T_E:.1f} steps per mesh period): max |q - q_fine| / static = {err_fine:.3e} "
+        f"simulate() defaults (substeps={result.solver.substeps}, "
+        f"{result.solver.substeps * result.fs:.3g} Hz internal, "
+        f"{result.solver.substeps * result.fs * T_E:.1f} steps per mesh period): "
+        f"max |q - q_fine| / static = {err_fine:.3e} "
         f"(fine: substeps={fine.solver.substeps}); against the exact piecewise solution {err_exact:.3e} "
         f"(fine run: {err_fine_exact:.3e}); q / static spans {span[0]:.3f} .. {span[1]:.3f}"
     )

@@ -49,11 +49,11 @@ from typing import Any, Optional, Union
 import numpy as np
 
 from .. import _validate
-from .condition_indicators import waveform_statistics
-from ..signal.cepstrum import power_cepstrum
 from ..model.gear import GearPair
+from ..signal.cepstrum import power_cepstrum
 from ..signal.readings import gear_frequencies, rahmonic_amplitudes, sideband_amplitudes
 from ..signal.spectrum import power_spectrum
+from .condition_indicators import waveform_statistics
 
 SIDEBAND_RATIO = 3e-5
 BASELINE_FACTOR = 10.0
