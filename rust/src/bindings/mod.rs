@@ -9,6 +9,7 @@ mod fresh_output;
 mod output_memory;
 mod smooth;
 mod spectral;
+mod welch;
 
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
@@ -59,6 +60,8 @@ mod _gearcore {
         cepstral_edit, complex_cepstrum, inverse_complex_cepstrum, lifter, periodogram, power_cepstrum, real_cepstrum,
         zoom_fft,
     };
+    #[pymodule_export]
+    use super::welch::{power_cepstrum_of_spectrum, welch, WelchState};
     #[pymodule_export]
     use super::SolverError;
 }

@@ -19,7 +19,7 @@ use crate::spectral::spectrum::{one_sided_bins, periodogram as periodogram_kerne
 use crate::spectral::zoom::{zoom_fft as zoom_kernel, ZoomOptions};
 use crate::spectral::{Detrend, Scaling};
 
-fn detrend_from(name: &str) -> Result<Detrend, GearError> {
+pub(super) fn detrend_from(name: &str) -> Result<Detrend, GearError> {
     match name {
         "constant" => Ok(Detrend::Constant),
         "linear" => Ok(Detrend::Linear),
@@ -31,7 +31,7 @@ fn detrend_from(name: &str) -> Result<Detrend, GearError> {
     }
 }
 
-fn scaling_from(name: &str) -> Result<Scaling, GearError> {
+pub(super) fn scaling_from(name: &str) -> Result<Scaling, GearError> {
     match name {
         "density" => Ok(Scaling::Density),
         "spectrum" => Ok(Scaling::Spectrum),
@@ -43,7 +43,7 @@ fn scaling_from(name: &str) -> Result<Scaling, GearError> {
 }
 
 /// The signals as an owned buffer and their shape (rows, n).
-fn signals(x: &PyReadonlyArray2<'_, f64>) -> PyResult<(Vec<f64>, usize, usize)> {
+pub(super) fn signals(x: &PyReadonlyArray2<'_, f64>) -> PyResult<(Vec<f64>, usize, usize)> {
     let (rows, n) = (x.shape()[0], x.shape()[1]);
     let slice = x.as_slice()?;
     let mut owned = Vec::new();
@@ -56,11 +56,11 @@ fn signals(x: &PyReadonlyArray2<'_, f64>) -> PyResult<(Vec<f64>, usize, usize)> 
     Ok((owned, rows, n))
 }
 
-fn window_values(window: &Option<PyReadonlyArray1<'_, f64>>) -> PyResult<Option<Vec<f64>>> {
+pub(super) fn window_values(window: &Option<PyReadonlyArray1<'_, f64>>) -> PyResult<Option<Vec<f64>>> {
     window.as_ref().map(|w| Ok(w.as_slice()?.to_vec())).transpose()
 }
 
-fn shaped<T>(rows: usize, cols: usize, values: Vec<T>) -> Result<Array2<T>, GearError> {
+pub(super) fn shaped<T>(rows: usize, cols: usize, values: Vec<T>) -> Result<Array2<T>, GearError> {
     Array2::from_shape_vec((rows, cols), values)
         .map_err(|_| GearError::Solver("internal error: result of the wrong size (please report it)".into()))
 }

@@ -514,3 +514,47 @@ pub fn cepstral_edit(
     }
     Ok(out)
 }
+
+/// The power cepstrum of a one-sided power spectrum `pxx` of an `nfft`-point transform
+/// (`nfft / 2 + 1` bins, `nfft >= 2`), as a Welch average gives it: `IDFT{ ln S }` of the
+/// two-sided `S` (the doubled bins halved), the power cepstrum's rules applied (the DC bin,
+/// rounding noise once each segment's mean is removed, takes its neighbour's value; bins below
+/// `floor` times the peak are raised to it). A spectrum of zeros, which has no logarithm, gives
+/// a cepstrum of zeros (that of a flat spectrum) rather than an error: an accumulator asked
+/// for its cepstrum before any signal has reached it.
+pub fn power_cepstrum_of_spectrum(pxx: &[f64], nfft: usize, floor: f64) -> Result<Vec<f64>> {
+    if nfft < 2 || pxx.len() != nfft / 2 + 1 {
+        return Err(GearError::invalid(
+            "pxx",
+            format!(
+                "nfft // 2 + 1 = {} bins of an nfft >= 2, got {}",
+                nfft / 2 + 1,
+                pxx.len()
+            ),
+        ));
+    }
+    check_finite("pxx", pxx)?;
+    if pxx.iter().any(|&s| s < 0.0) {
+        return Err(GearError::invalid("pxx", "a power spectrum (values >= 0)"));
+    }
+    check_floor(floor)?;
+    let mut out = try_zeros(nfft)?;
+    let mut spectrum = try_complex_zeros(pxx.len())?;
+    let mut two_sided = try_zeros(pxx.len())?;
+    two_sided.copy_from_slice(pxx);
+    super::spectrum::unfold_one_sided(&mut two_sided, nfft);
+    two_sided[0] = two_sided[1];
+    let peak = two_sided.iter().fold(0.0, |m: f64, &s| m.max(s));
+    if peak == 0.0 {
+        return Ok(out);
+    }
+    let level = floor_level(peak, floor)?;
+    for (z, &s) in spectrum.iter_mut().zip(&two_sided) {
+        *z = Complex64::new(s.max(level).ln(), 0.0);
+    }
+    let inverse = plans::real_inverse(nfft)?;
+    plans::irfft(inverse.as_ref(), &mut spectrum, &mut out, &mut Vec::new())?;
+    let norm = 1.0 / nfft as f64;
+    out.iter_mut().for_each(|v| *v *= norm);
+    Ok(out)
+}

@@ -12,6 +12,8 @@
 //!   periodogram), the real cepstrum `IDFT{ ln |X| }` (MATLAB `rceps`), the complex cepstrum
 //!   and its inverse (MATLAB `cceps`/`icceps`), liftering, and cepstral editing back to a time
 //!   signal.
+//! * [`welch`]: Welch's average of segments' periodograms (`scipy.signal.welch`), one-shot or
+//!   accumulated chunk by chunk as a run streams.
 //! * [`zoom`]: the chirp-z transform on a band `[f_lo, f_hi)`, as `scipy.signal.zoom_fft`.
 //!
 //! Plans are built once per length and kept in a small cache shared by all threads ([`plans`]).
@@ -22,10 +24,13 @@ pub mod cepstrum;
 pub mod plans;
 pub mod radix2_split;
 pub mod spectrum;
+pub mod welch;
 pub mod zoom;
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod welch_tests;
 
 use crate::error::{check_finite, GearError, Result};
 

@@ -66,13 +66,30 @@ pub fn periodogram(x: &[f64], n: usize, options: &PeriodogramOptions) -> Result<
         buffer[segment..].iter_mut().for_each(|v| *v = 0.0);
         plans::rfft(plan.as_ref(), &mut buffer, &mut spectrum, &mut scratch)?;
         for (s, z) in row.iter_mut().zip(&spectrum) {
-            *s = 2.0 * scale * z.norm_sqr();
+            *s = scale * z.norm_sqr();
         }
-        // DC, and the Nyquist bin of an even length, have no mirror frequency.
-        row[0] *= 0.5;
-        if nfft % 2 == 0 && bins > 1 {
-            row[bins - 1] *= 0.5;
-        }
+        fold_one_sided(row, nfft);
     }
     Ok(out)
+}
+
+/// Double the bins of a one-sided spectrum of an `nfft`-point transform that stand for the
+/// pair of frequencies +-f: all but DC and, for even `nfft`, the Nyquist bin, which have no
+/// mirror frequency.
+pub(crate) fn fold_one_sided(row: &mut [f64], nfft: usize) {
+    scale_paired(row, nfft, 2.0);
+}
+
+/// The inverse of [`fold_one_sided`]: a one-sided spectrum back to the two-sided one's bins.
+pub(crate) fn unfold_one_sided(row: &mut [f64], nfft: usize) {
+    scale_paired(row, nfft, 0.5);
+}
+
+fn scale_paired(row: &mut [f64], nfft: usize, factor: f64) {
+    let paired = if nfft % 2 == 0 {
+        row.len().saturating_sub(1)
+    } else {
+        row.len()
+    };
+    row.iter_mut().take(paired).skip(1).for_each(|s| *s *= factor);
 }
