@@ -111,6 +111,22 @@ def cepstrum_cases(quick: bool) -> list[tuple[str, int, dict[str, Optional[Calla
     return cases
 
 
+def welch_cases(quick: bool) -> list[tuple[str, int, dict[str, Optional[Callable[[], object]]]]]:
+    """Welch's estimate against scipy.signal.welch, the numbers it reproduces."""
+    import scipy.signal as ss
+
+    rng = np.random.default_rng(0)
+    sizes = [2**16] if quick else [2**16, 2**20, 10**7]
+    cases = []
+    for n in sizes:
+        x = rng.normal(size=n)
+        cases.append(("Welch, nperseg 4096", n, {
+            "gearcore": lambda x=x: gearcore.signal.welch(x, 20_000.0, nperseg=4096),
+            "scipy.signal.welch": lambda x=x: ss.welch(x, 20_000.0, nperseg=4096),
+        }))
+    return cases
+
+
 def matched_accuracy_case(target: float, duration: float = 0.1, fs: float = 20_000.0):
     """The paper's case over `duration`, each method at the cheapest setting whose q is within
     `target` of the static deflection of the exact solution (gearcore's exact propagator, which
@@ -177,7 +193,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes only")
     args = parser.parse_args()
-    cases = newmark_cases(args.quick) + cepstrum_cases(args.quick)
+    cases = newmark_cases(args.quick) + cepstrum_cases(args.quick) + welch_cases(args.quick)
     notes = []
     for target in (1e-3, 1e-6):
         matched, note = matched_accuracy_case(target)

@@ -18,7 +18,7 @@ for severity in (0.0, 0.05, 0.1, 0.2, 0.3, 0.5):
     defects = [gearcore.LocalizedDefect("pinion", tooth=0, severity=severity)] if severity > 0 else []
     result = gearcore.simulate(pair, defects=defects, duration=2.0)
     tau, c = gearcore.power_cepstrum(result.q, fs=result.fs)
-    f, S = gearcore.power_spectrum(result.q, fs=result.fs, scaling="spectrum")
+    f, S = gearcore.power_spectrum(result.q, fs=result.fs, window="hann", scaling="spectrum")
     rahmonic = gearcore.rahmonic_amplitudes(tau, c, 1 / gear.f1, 1).value[0]
     sidebands = np.sqrt(2 * gearcore.sideband_amplitudes(f, S, gear.fe, gear.f1, [-1, 1]).value)
     verdict = gearcore.diagnose(result.q, result.fs, pair, 550.0, baseline=baseline).verdict

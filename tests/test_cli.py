@@ -82,7 +82,7 @@ def test_pump_modulates_the_mesh_at_the_injection_frequency(tmp_path):
         out = tmp_path / f"pump{pump}.npz"
         assert main(["simulate", "--pump", pump, "-o", str(out)]) == 0
         with np.load(out) as data:
-            f, S = gearcore.power_spectrum(data["q"], fs=float(data["fs"]), scaling="spectrum")
+            f, S = gearcore.power_spectrum(data["q"], fs=float(data["fs"]), window="hann", scaling="spectrum")
         fe = 22 * 550 / 60
         levels.append(gearcore.sideband_amplitudes(f, S, fe, 27.5, [-1, 1]).value)
     # f_i = 6 f2 = 27.5 Hz: the load fluctuation puts sidebands fe +- f_i into q

@@ -64,7 +64,7 @@ def test_wear_on_all_pinion_teeth_raises_the_mesh_harmonics():
     spectra, rahmonics = [], []
     for defects in ((), (gearcore.DistributedDefect("pinion", severity=0.1),)):
         result = gearcore.simulate(defects=defects, **kw)
-        f, S = gearcore.power_spectrum(result.q, fs=fs, scaling="spectrum")
+        f, S = gearcore.power_spectrum(result.q, fs=fs, window="hann", scaling="spectrum")
         spectra.append([S[np.argmin(np.abs(f - h * fe))] for h in (1, 2)])
         tau, c = gearcore.power_cepstrum(result.q, fs=fs)
         rahmonics.append(gearcore.rahmonic_amplitudes(tau, c, 1.0 / PAIR.shaft_frequencies(550.0)[0], 1).value[0])

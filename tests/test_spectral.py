@@ -192,8 +192,8 @@ def test_single_echo_gives_the_analytic_cepstra():
         even[m * lag % n] += value
         even[-m * lag % n] += value
     _, c_power = gearcore.power_cepstrum(x, detrend=False, scaling="spectrum")
-    c_real = gearcore.real_cepstrum(x)
-    c_complex, nd = gearcore.complex_cepstrum(x)
+    _, c_real = gearcore.real_cepstrum(x)
+    _, c_complex, nd = gearcore.complex_cepstrum(x)
     assert nd == 0
     np.testing.assert_allclose(c_power[1:], even[1:], rtol=0, atol=1e-13)
     np.testing.assert_allclose(c_real[1:], even[1:] / 2, rtol=0, atol=1e-13)
@@ -207,7 +207,7 @@ def test_single_echo_gives_the_analytic_cepstra():
 def test_real_cepstrum_matches_the_matlab_formula(rng):
     x = rng.normal(size=(3, 500))
     for n in (None, 500, 777, 300):
-        c = gearcore.real_cepstrum(x, n=n)
+        _, c = gearcore.real_cepstrum(x, n=n)
         ref = np.real(np.fft.ifft(np.log(np.abs(np.fft.fft(x, n=n))), axis=-1))
         assert rel_err(c, ref) < 1e-12
 
@@ -228,7 +228,7 @@ def test_complex_cepstrum_agrees_with_matlab_for_even_lengths(rng, n):
     for _ in range(5):
         x = rng.normal(size=n)
         x *= np.sign(x.sum())
-        c, nd = gearcore.complex_cepstrum(x)
+        _, c, nd = gearcore.complex_cepstrum(x)
         c_ref, nd_ref = matlab_cceps(x)
         assert nd == nd_ref
         np.testing.assert_allclose(c, c_ref, rtol=0, atol=1e-11 * np.abs(c_ref).max())
@@ -237,7 +237,7 @@ def test_complex_cepstrum_agrees_with_matlab_for_even_lengths(rng, n):
 @pytest.mark.parametrize("n", [1, 2, 3, 7, 64, 101, 1000, 65_537])
 def test_complex_cepstrum_round_trip(rng, n):
     x = rng.normal(size=n) + 0.2
-    c, nd = gearcore.complex_cepstrum(x)
+    _, c, nd = gearcore.complex_cepstrum(x)
     back = gearcore.inverse_complex_cepstrum(c, nd)
     sign = -1.0 if x.sum() < 0 else 1.0  # a negative sum gives the cepstrum of -x (documented)
     np.testing.assert_allclose(back, sign * x, rtol=0, atol=1e-10 * np.abs(x).max())
@@ -246,7 +246,7 @@ def test_complex_cepstrum_round_trip(rng, n):
 def test_complex_cepstrum_of_several_signals_and_a_delayed_pulse():
     x = np.zeros((2, 3, 50))
     x[..., 7] = 3.0
-    c, nd = gearcore.complex_cepstrum(x, n=64)
+    _, c, nd = gearcore.complex_cepstrum(x, n=64)
     assert nd.shape == (2, 3) and np.all(nd == -7)
     np.testing.assert_allclose(c[..., 0], np.log(3.0), atol=1e-14)
     np.testing.assert_allclose(c[..., 1:], 0.0, atol=1e-14)

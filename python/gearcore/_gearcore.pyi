@@ -10,6 +10,7 @@ __all__ = [
     "RectangularMesh",
     "SolverError",
     "TabulatedMesh",
+    "WelchState",
     "cepstral_edit",
     "complex_cepstrum",
     "empty",
@@ -23,7 +24,10 @@ __all__ = [
     "periodogram",
     "populate",
     "power_cepstrum",
+    "power_cepstrum_of_spectrum",
     "real_cepstrum",
+    "welch",
+    "window",
     "zoom_fft",
 ]
 
@@ -108,7 +112,7 @@ def power_cepstrum(
     scaling: str,
     floor: float,
     threads: int,
-) -> tuple[_F64, _C128]: ...
+) -> tuple[_F64, _F64]: ...
 def real_cepstrum(x: _F64, nfft: int, floor: float) -> _F64: ...
 def complex_cepstrum(x: _F64, nfft: int, floor: float) -> tuple[_F64, _I64]: ...
 def inverse_complex_cepstrum(c: _F64, nd: _I64) -> _F64: ...
@@ -117,6 +121,38 @@ def lifter(c: _F64, dt: float, bands: list[tuple[float, int, float]], keep_below
 def cepstral_edit(
     x: _F64, dt: float, bands: list[tuple[float, int, float]], keep_below: Optional[float], floor: float
 ) -> _F64: ...
+def welch(
+    x: _F64,
+    fs: float,
+    window: Optional[_F64],
+    nperseg: int,
+    noverlap: int,
+    nfft: Optional[int],
+    detrend: str,
+    scaling: str,
+    average: str,
+) -> _F64: ...
+def power_cepstrum_of_spectrum(pxx: _F64, nfft: int, floor: float) -> _F64: ...
+def window(name: str, n: int, beta: Optional[float]) -> Optional[_F64]: ...
+
+@final
+class WelchState:
+    def __new__(
+        cls,
+        fs: float,
+        window: Optional[_F64],
+        nperseg: int,
+        noverlap: int,
+        nfft: Optional[int],
+        detrend: str,
+        scaling: str,
+        average: str,
+    ) -> "WelchState": ...
+    def update(self, x: _F64) -> None: ...
+    def estimate(self) -> _F64: ...
+    def reset(self) -> None: ...
+    @property
+    def segments(self) -> int: ...
 
 def periodic_state(
     stiffness: Union[RectangularMesh, float],

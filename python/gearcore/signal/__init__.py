@@ -22,7 +22,7 @@ from .synchronous import (
     residual_signal,
     tsa,
 )
-from .averaging import Welch, WelchSpectrum
+from .averaging import Welch, WelchSpectrum, welch
 
 __all__ = [
     "ConditionMetrics",
@@ -48,5 +48,6 @@ __all__ = [
     "sideband_amplitudes",
     "strongest_period",
     "tsa",
+    "welch",
     "zoom_spectrum",
 ]

@@ -13,23 +13,10 @@ from typing import Any, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from .. import _validate
+from .. import _gearcore, _validate
 
 WindowSpec = Union[None, str, Tuple[str, float], Sequence[float], np.ndarray]
 DetrendSpec = Union[str, bool, None]
-
-# Coefficients a_j of the cosine-sum windows w_k = sum_j (-1)^j a_j cos(2 pi j k / N), as in
-# scipy.signal.windows (periodic form, which periodogram uses).
-_COSINE_WINDOWS = {
-    "hann": (0.5, 0.5),
-    "hanning": (0.5, 0.5),
-    "hamming": (0.54, 0.46),
-    "blackman": (0.42, 0.50, 0.08),
-    "flattop": (0.21557895, 0.41663158, 0.277263158, 0.083578947, 0.006947368),
-}
-_BOXCAR = ("boxcar", "rectangular", "rect", "ones")
-WINDOW_NAMES = tuple(_COSINE_WINDOWS) + _BOXCAR + ("kaiser",)
-
 
 @dataclass(frozen=True)
 class Signals:
@@ -76,28 +63,17 @@ def window(value: WindowSpec, n: int) -> Optional[np.ndarray]:
     """The periodic window of ``n`` samples that ``value`` names (None for the boxcar).
 
     ``value`` is a name (``"hann"``, ``"hamming"``, ``"blackman"``, ``"flattop"``,
-    ``"boxcar"``), ``("kaiser", beta)``, or the weights themselves.
+    ``"boxcar"``), ``("kaiser", beta)``, or the weights themselves. The named windows are
+    computed in Rust (``rust/src/spectral/windows.rs``), their one definition.
     """
     if value is None:
         return None
     if isinstance(value, str) or (isinstance(value, tuple) and value and isinstance(value[0], str)):
         name, *params = (value,) if isinstance(value, str) else value
-        name = name.lower()
-        if name in _BOXCAR and not params:
-            return None
-        if name in _COSINE_WINDOWS and not params:
-            if n == 1:
-                return np.ones(1)  # scipy's convention for a one-sample window
-            phase = 2.0 * np.pi * np.arange(n) / n
-            terms = [(-1) ** j * a * np.cos(j * phase) for j, a in enumerate(_COSINE_WINDOWS[name])]
-            return np.sum(terms, axis=0)
-        if name == "kaiser" and len(params) == 1:
-            beta = _validate.non_negative("window", params[0])
-            return np.ones(1) if n == 1 else np.asarray(np.kaiser(n + 1, beta)[:-1], dtype=np.float64)
-        raise ValueError(
-            f"window: expected one of {', '.join(map(repr, WINDOW_NAMES[:-1]))}, ('kaiser', beta) or an array "
-            f"of {n} weights, got {value!r}"
-        )
+        if len(params) > 1:
+            raise ValueError(f"window: expected a name or ('kaiser', beta), got {value!r}")
+        beta = _validate.real("window", params[0]) if params else None
+        return _gearcore.window(name, n, beta)
     weights = _validate.float_array("window", value, 1)
     if weights.shape[0] != n:
         raise ValueError(f"window: expected {n} weights (one per sample of the segment), got {weights.shape[0]}")

@@ -1,55 +1,139 @@
-"""Welch-averaged power spectrum accumulated while a run streams, and its power cepstrum.
+"""Welch's averaged power spectrum, of a whole signal or accumulated while a run streams, and
+its power cepstrum.
 
-Conventions of scipy.signal.averaging (so that results compare with it): segments of ``nperseg``
-samples every ``nperseg - noverlap``, each with its mean removed (detrend="constant"),
-multiplied by a periodic window w, transformed by a real FFT; the one-sided estimate
-averages |X|^2 over the segments and scales it by
+Conventions of ``scipy.signal.welch`` (the numbers compare with it to rounding): segments of
+``nperseg`` samples every ``nperseg - noverlap``, each detrended, multiplied by a window w,
+zero-padded to ``nfft`` and transformed; the one-sided estimate averages ``|X|^2`` over the
+segments (mean, or median over its bias) and scales it by
 
 - ``"density"``:  2 / (fs sum w^2)  (unit^2 / Hz),
 - ``"spectrum"``: 2 / (sum w)^2      (unit^2),
 
-without the factor 2 at 0 Hz and, for even nperseg, at fs / 2. Samples after the last
-complete segment are not used (as scipy). Segments are added one by one in time order, so the
-result does not depend on how the signal was cut into chunks.
+without the factor 2 at 0 Hz and, for even nfft, at fs / 2. Samples after the last complete
+segment are not used (as scipy). One Rust kernel (``rust/src/spectral/welch.rs``) computes
+both :func:`welch` and :class:`WelchAccumulator`: it takes the samples as they come and adds
+the segments in time order, so the result does not depend on how the signal was cut into
+chunks, to the bit.
 
 Power cepstrum (paper eq. 15, MODEL.md section 5): C(tau) = IFFT{ ln S(f) } of the two-sided
-power spectrum S (the one-sided estimate with its factor 2 undone), quefrency tau = n / fs in
+power spectrum S (the one-sided estimate with its factor 2 undone), quefrency tau = j / fs in
 seconds, natural log, numpy's IFFT normalisation (1/N). The DC bin, rounding noise once the
 mean is removed, takes the value of its neighbour, and every bin is floored at
-``floor * max(S)`` so that the log stays finite. No extra window is applied (the segments'
-window is already in S).
+``floor * max(S)`` so that the log stays finite: the rules of :func:`power_cepstrum`. No extra
+window is applied (the segments' window is already in S).
 """
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
-from typing import Optional
+from typing import Any, Optional
 
 import numpy as np
 
-from .. import _validate
+from .. import _gearcore, _validate
+from . import _signals
+from ._signals import DetrendSpec, WindowSpec
 from .cepstrum import POWER_FLOOR
 
-#: Windows available without scipy, periodic as scipy.signal.get_window gives them.
-WINDOWS = ("hann", "hamming", "boxcar")
+#: Windows a :class:`Welch` setting names (periodic, as scipy.signal.get_window gives them).
+WINDOWS = ("hann", "hamming", "blackman", "flattop", "boxcar")
 
 
-def periodic_window(name: str, n: int) -> np.ndarray:
-    """A periodic (DFT-even) window of n samples: scipy.signal.get_window(name, n).
+def welch(
+    x: Any,
+    fs: float = 1.0,
+    window: WindowSpec = "hann",
+    nperseg: Optional[int] = None,
+    noverlap: Optional[int] = None,
+    nfft: Optional[int] = None,
+    detrend: DetrendSpec = "constant",
+    scaling: str = "density",
+    axis: int = -1,
+    average: str = "mean",
+) -> tuple[np.ndarray, np.ndarray]:
+    """Welch's power spectral density estimate, the same numbers as ``scipy.signal.welch``.
+
+    Parameters
+    ----------
+    x : array_like
+        Real signal(s), float64; any number of dimensions, samples along ``axis``.
+    fs : float
+        Sampling rate, Hz.
+    window : str, (str, float) or array_like
+        ``"hann"`` (default, scipy.signal.welch's: a segment's edges would otherwise leak a
+        strong line over the whole band), ``"hamming"``, ``"blackman"``, ``"flattop"``,
+        ``"boxcar"`` or None, ``("kaiser", beta)`` (periodic forms, as scipy's
+        ``get_window``), or ``nperseg`` weights.
+    nperseg : int, optional
+        Samples per segment. Default: the length of an array ``window``, else 256, capped at
+        the signal's length (a larger value given explicitly is capped too, with scipy's
+        warning).
+    noverlap : int, optional
+        Samples shared by consecutive segments, < nperseg. Default ``nperseg // 2``.
+    nfft : int, optional
+        Transform length, >= nperseg (zero padding). Default ``nperseg``.
+    detrend : {"constant", "linear", False}
+        Removed from each segment before the window.
+    scaling : {"density", "spectrum"}
+        Power spectral density (units^2/Hz) or power spectrum (units^2).
+    axis : int
+        Axis of the samples.
+    average : {"mean", "median"}
+        How the segments' periodograms are combined; the median (divided by its bias for
+        chi^2 bins, as scipy) resists transients such as impacts.
+
+    Returns
+    -------
+    f : ndarray
+        Frequencies ``k fs / nfft``, Hz, ``nfft // 2 + 1`` of them.
+    Pxx : ndarray
+        The estimate, the shape of ``x`` with ``axis`` of length ``nfft // 2 + 1``.
 
     Examples
     --------
-    >>> np.round(periodic_window("hann", 4), 12).tolist()
-    [0.0, 0.5, 1.0, 0.5]
+    A sine of amplitude 2 reads 2^2 / 2 on its bin with the spectrum scaling:
+
+    >>> fs = 1000.0
+    >>> t = np.arange(10_000) / fs
+    >>> f, P = welch(2.0 * np.sin(2 * np.pi * 125.0 * t), fs, nperseg=512, scaling="spectrum")
+    >>> float(f[P.argmax()]), round(float(P.max()), 9)
+    (125.0, 2.0)
     """
-    _validate.choice("window", name, WINDOWS)
-    n = _validate.integer("nperseg", n, 2)
-    phase = 2.0 * np.pi * np.arange(n) / n
-    if name == "hann":
-        return 0.5 - 0.5 * np.cos(phase)
-    if name == "hamming":
-        return 0.54 - 0.46 * np.cos(phase)
-    return np.ones(n)
+    fs = _validate.positive("fs", fs)
+    signals = _signals.signals("x", x, axis)
+    _validate.choice("scaling", scaling, ("density", "spectrum"))
+    _validate.choice("average", average, ("mean", "median"))
+    named = window is None or isinstance(window, str) or (isinstance(window, tuple) and bool(window)
+                                                          and isinstance(window[0], str))
+    if named:
+        if nperseg is None:
+            nperseg = min(256, signals.n)
+        else:
+            nperseg = _validate.integer("nperseg", nperseg, 1)
+            if nperseg > signals.n:
+                warnings.warn(f"nperseg = {nperseg} is greater than input length = {signals.n}, using "
+                              f"nperseg = {signals.n}", UserWarning, stacklevel=2)
+                nperseg = signals.n
+        weights = _signals.window(window, nperseg)
+    else:
+        weights = _validate.float_array("window", window, 1)
+        if nperseg is None:
+            nperseg = weights.shape[0]
+        nperseg = _validate.integer("nperseg", nperseg, 1)
+        if weights.shape[0] != nperseg:
+            raise ValueError(f"window: expected nperseg = {nperseg} weights, got {weights.shape[0]}")
+        if nperseg > signals.n:
+            raise ValueError(f"window: expected at most the signal's {signals.n} weights, got {nperseg}")
+    noverlap = nperseg // 2 if noverlap is None else _validate.integer("noverlap", noverlap, 0)
+    if noverlap >= nperseg:
+        raise ValueError(f"noverlap: expected a value < nperseg = {nperseg}, got {noverlap}")
+    nfft = nperseg if nfft is None else _validate.integer("nfft", nfft, 1)
+    if nfft < nperseg:
+        raise ValueError(f"nfft: expected a transform length >= nperseg = {nperseg}, got {nfft}")
+    values = _gearcore.welch(signals.data, fs, weights, nperseg, noverlap, nfft, _signals.detrend(detrend), scaling,
+                             average)
+    return np.fft.rfftfreq(nfft, 1.0 / fs), signals.restore(values)
 
 
 @dataclass(frozen=True)
@@ -62,13 +146,14 @@ class Welch:
         Samples per segment (>= 2); the frequency resolution is fs / nperseg.
     noverlap : int, optional
         Samples shared by consecutive segments, default nperseg // 2.
-    window : {"hann", "hamming", "boxcar"}
+    window : {"hann", "hamming", "blackman", "flattop", "boxcar"}
+        Default "hann", as :func:`welch` and scipy.signal.welch.
     scaling : {"density", "spectrum"}
     signal : str
         The quantity analysed: "q" (default), "acceleration", "velocity", "mesh_force", ...
     floor : float
-        Floor of the spectrum before its log, as a fraction of its maximum (> 0); the default
-        of :func:`gearcore.power_cepstrum`, 1e-16 (160 dB).
+        Floor of the spectrum before its log, as a fraction of its maximum, in (0, 1); the
+        default of :func:`gearcore.power_cepstrum`, 1e-16 (160 dB).
     """
 
     nperseg: int = 4096
@@ -88,7 +173,7 @@ class Welch:
         _validate.choice("scaling", self.scaling, ("density", "spectrum"))
         if not isinstance(self.signal, str):
             raise TypeError(f"signal: expected the name of a recorded quantity, got {type(self.signal).__name__}")
-        _validate.positive("floor", self.floor)
+        _signals.floor(self.floor)
 
     @property
     def overlap(self) -> int:
@@ -122,33 +207,29 @@ class WelchSpectrum:
     settings: Welch
 
 
-def cepstrum_of_spectrum(pxx: np.ndarray, fs: float, nperseg: int, floor: float = POWER_FLOOR) -> tuple[np.ndarray, np.ndarray]:
-    """Power cepstrum of a one-sided power spectrum: (quefrency in s, C).
+def cepstrum_of_spectrum(pxx: Any, fs: float, nfft: int, floor: float = POWER_FLOOR) -> tuple[np.ndarray, np.ndarray]:
+    """Power cepstrum of a one-sided power spectrum of an ``nfft``-point transform:
+    ``(quefrency in s, C)``.
 
-    The conventions of :func:`gearcore.power_cepstrum` (which takes the signal and computes
-    its periodogram in Rust), applied to a spectrum averaged elsewhere: the single place that
-    computes it here, to move onto a Rust kernel taking a spectrum when there is one.
+    The rules of :func:`gearcore.power_cepstrum` (module docstring) applied to a spectrum
+    averaged over segments, such as :func:`welch` returns; a spectrum of zeros gives zeros.
 
     Examples
     --------
     >>> fs, n = 1000.0, 256
     >>> t = np.arange(4096) / fs
-    >>> acc = WelchAccumulator(fs, Welch(nperseg=n))
-    >>> acc.update(np.sin(2 * np.pi * 50 * t) + np.sin(2 * np.pi * 100 * t))
-    >>> tau, c = cepstrum_of_spectrum(acc.pxx(), fs, n)
+    >>> f, P = welch(np.sin(2 * np.pi * 50 * t) + np.sin(2 * np.pi * 100 * t), fs, nperseg=n)
+    >>> tau, c = cepstrum_of_spectrum(P, fs, n)
     >>> tau.size, bool(np.all(np.isfinite(c)))
     (256, True)
     """
-    s = _validate.float_array("pxx", pxx, 1).copy()
-    nperseg = _validate.integer("nperseg", nperseg, 2)
-    if s.size != nperseg // 2 + 1:
-        raise ValueError(f"pxx: expected nperseg // 2 + 1 = {nperseg // 2 + 1} values, got {s.size}")
-    last = s.size if nperseg % 2 else s.size - 1
-    s[1:last] /= 2.0  # back to the two-sided spectrum
-    s[0] = s[1]
-    s = np.maximum(s, _validate.positive("floor", floor) * s.max()) if s.max() > 0 else np.ones_like(s)
-    cepstrum = np.fft.irfft(np.log(s), n=nperseg)
-    return np.arange(nperseg) / _validate.positive("fs", fs), cepstrum
+    fs = _validate.positive("fs", fs)
+    s = _validate.float_array("pxx", pxx, 1)
+    nfft = _validate.integer("nfft", nfft, 2)
+    if s.size != nfft // 2 + 1:
+        raise ValueError(f"pxx: expected nfft // 2 + 1 = {nfft // 2 + 1} values, got {s.size}")
+    cepstrum = _gearcore.power_cepstrum_of_spectrum(np.ascontiguousarray(s), nfft, _signals.floor(floor))
+    return np.arange(nfft) / fs, cepstrum
 
 
 class WelchAccumulator:
@@ -177,36 +258,27 @@ class WelchAccumulator:
         if not isinstance(settings, Welch):
             raise TypeError(f"settings: expected a gearcore.Welch, got {type(settings).__name__}")
         self.settings = settings
-        self.window = periodic_window(settings.window, settings.nperseg)
-        self.step = settings.nperseg - settings.overlap
-        self._sum = np.zeros(settings.nperseg // 2 + 1)
-        self._pending = np.zeros(0)
-        self.segments = 0
+        weights = _signals.window(settings.window, settings.nperseg)
+        self._state = _gearcore.WelchState(self.fs, weights, settings.nperseg, settings.overlap, None, "constant",
+                                           settings.scaling, "mean")
 
-    def update(self, x: np.ndarray) -> None:
+    @property
+    def segments(self) -> int:
+        """Segments averaged so far."""
+        return int(self._state.segments)
+
+    def update(self, x: Any) -> None:
         """Add the next samples of the signal."""
-        x = _validate.float_array("x", x, 1) if np.size(x) else np.zeros(0)
-        data = np.concatenate([self._pending, x])
-        n, start = self.settings.nperseg, 0
-        while start + n <= data.size:
-            segment = data[start:start + n]
-            spectrum = np.fft.rfft((segment - segment.mean()) * self.window)
-            self._sum += spectrum.real**2 + spectrum.imag**2
-            self.segments += 1
-            start += self.step
-        self._pending = data[start:].copy()
+        if np.size(x) == 0:
+            return
+        self._state.update(np.ascontiguousarray(_validate.float_array("x", x, 1)))
 
     def pxx(self) -> np.ndarray:
         """The one-sided estimate so far (zeros before the first complete segment)."""
-        w = self.window
-        scale = 1.0 / (self.fs * np.sum(w**2)) if self.settings.scaling == "density" else 1.0 / np.sum(w) ** 2
-        p = self._sum * scale / max(self.segments, 1)
-        last = p.size if self.settings.nperseg % 2 else p.size - 1
-        p[1:last] *= 2.0
-        return p
+        return self._state.estimate()
 
     def spectrum(self) -> tuple[np.ndarray, np.ndarray]:
-        """(f in Hz, one-sided estimate), as scipy.signal.averaging returns them."""
+        """(f in Hz, one-sided estimate), as scipy.signal.welch returns them."""
         return np.fft.rfftfreq(self.settings.nperseg, 1.0 / self.fs), self.pxx()
 
     def result(self) -> WelchSpectrum:

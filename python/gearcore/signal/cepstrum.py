@@ -67,7 +67,9 @@ def power_cepstrum(
     fs : float
         Sampling rate, Hz.
     window : str, (str, float), array_like or None
-        As in :func:`power_spectrum`; default none.
+        As in :func:`power_spectrum`. Default None (the boxcar), as the paper's cepstra and as
+        :func:`power_spectrum` (scipy.signal.periodogram's default): the cepstrum of the
+        periodogram, whose window would change every coefficient.
     detrend : {"constant", "linear", False}
         Trend removed before the window. With a trend removed the DC bin takes its
         neighbour's value (module notes).
@@ -110,20 +112,21 @@ def power_cepstrum(
     weights = _signals.window(window, signals.n)
     floor = _signals.floor(floor)
     threads = _validate.count_or_cores("threads", threads)
-    # The quefrency axis comes in the memory of the kernel's work space (n // 2 + 1 bins, n + 2
-    # floats): one fresh n-sized array fewer, in time and in peak memory.
-    values, space = _gearcore.power_cepstrum(signals.data, fs, weights, trend, scaling, floor, threads)
-    tau = space.view(np.float64)[: signals.n]
+    values, tau = _gearcore.power_cepstrum(signals.data, fs, weights, trend, scaling, floor, threads)
     return tau, signals.restore(values)
 
 
-def real_cepstrum(x: Any, n: Optional[int] = None, axis: int = -1, *, floor: float = AMPLITUDE_FLOOR) -> np.ndarray:
-    """Real cepstrum ``real(ifft(log(abs(fft(x, n)))))``, MATLAB's ``rceps``.
+def real_cepstrum(
+    x: Any, fs: float = 1.0, n: Optional[int] = None, axis: int = -1, *, floor: float = AMPLITUDE_FLOOR
+) -> tuple[np.ndarray, np.ndarray]:
+    """Real cepstrum ``real(ifft(log(abs(fft(x, n)))))``, MATLAB's ``rceps``, and its quefrencies.
 
     Parameters
     ----------
     x : array_like
         Real signal(s), samples along ``axis``.
+    fs : float
+        Sampling rate, Hz (it only scales the quefrency axis).
     n : int, optional
         Transform length: zero-pads or truncates (default: the signal's length).
     axis : int
@@ -133,31 +136,37 @@ def real_cepstrum(x: Any, n: Optional[int] = None, axis: int = -1, *, floor: flo
 
     Returns
     -------
-    ndarray
-        The cepstrum, ``n`` values along ``axis`` (dimensionless; quefrency ``j / fs``).
+    quefrency : ndarray
+        ``j / fs``, s, ``n`` of them.
+    c : ndarray
+        The cepstrum (dimensionless), ``n`` values along ``axis``.
 
     Examples
     --------
     An echo of 0.5 at lag 5: half of a, -a^2/2, ... at 5, 10, ..., mirrored at n - 5, ...
 
-    >>> c = real_cepstrum([1.0, 0.0, 0.0, 0.0, 0.0, 0.5], n=64)
-    >>> np.round(c[[5, 10, 59]], 6).tolist()
-    [0.25, -0.0625, 0.25]
+    >>> tau, c = real_cepstrum([1.0, 0.0, 0.0, 0.0, 0.0, 0.5], n=64)
+    >>> np.round(c[[5, 10, 59]], 6).tolist(), float(tau[5])
+    ([0.25, -0.0625, 0.25], 5.0)
     """
+    fs = _validate.positive("fs", fs)
     signals = _signals.signals("x", x, axis)
     n = _signals.length("n", n, signals.n)
-    return signals.restore(_gearcore.real_cepstrum(signals.data, n, _signals.floor(floor)))
+    c = _gearcore.real_cepstrum(signals.data, n, _signals.floor(floor))
+    return np.arange(n) / fs, signals.restore(c)
 
 
 def complex_cepstrum(
-    x: Any, n: Optional[int] = None, axis: int = -1, *, floor: float = AMPLITUDE_FLOOR
-) -> tuple[np.ndarray, Union[int, np.ndarray]]:
-    """Complex cepstrum and the removed delay, MATLAB's ``[c, nd] = cceps(x, n)``.
+    x: Any, fs: float = 1.0, n: Optional[int] = None, axis: int = -1, *, floor: float = AMPLITUDE_FLOOR
+) -> tuple[np.ndarray, np.ndarray, Union[int, np.ndarray]]:
+    """Complex cepstrum, its quefrencies and the removed delay, MATLAB's ``[c, nd] = cceps(x, n)``.
 
     Parameters
     ----------
     x : array_like
         Real signal(s), samples along ``axis``.
+    fs : float
+        Sampling rate, Hz (it only scales the quefrency axis).
     n : int, optional
         Transform length: zero-pads or truncates (default: the signal's length).
     axis : int
@@ -167,11 +176,14 @@ def complex_cepstrum(
 
     Returns
     -------
+    quefrency : ndarray
+        ``j / fs``, s, ``n`` of them.
     c : ndarray
         The complex cepstrum (real-valued), ``n`` values along ``axis``.
     nd : int or ndarray of int
         The circular delay, in samples, added to ``x`` to remove its linear phase (one per
-        signal for several signals).
+        signal for several signals). ``(c, nd)`` is what :func:`inverse_complex_cepstrum`
+        takes back, so the axis comes first and the pair stays together.
 
     Notes
     -----
@@ -183,15 +195,16 @@ def complex_cepstrum(
     c[0], then 0.5, -0.5^2/2, 0.5^3/3 (zero-padded to 64 points so that the phase is sampled
     finely enough to unwrap):
 
-    >>> c, nd = complex_cepstrum([0.0, 0.0, 2.0, 1.0], n=64)
+    >>> tau, c, nd = complex_cepstrum([0.0, 0.0, 2.0, 1.0], n=64)
     >>> nd, np.round(c[:4], 6).tolist()
     (-2, [0.693147, 0.5, -0.125, 0.041667])
     """
+    fs = _validate.positive("fs", fs)
     signals = _signals.signals("x", x, axis)
     n = _signals.length("n", n, signals.n)
     c, nd = _gearcore.complex_cepstrum(signals.data, n, _signals.floor(floor))
     delays = nd.reshape(signals.lead)
-    return signals.restore(c), int(delays) if delays.ndim == 0 else delays
+    return np.arange(n) / fs, signals.restore(c), int(delays) if delays.ndim == 0 else delays
 
 
 def inverse_complex_cepstrum(c: Any, nd: Any, axis: int = -1) -> np.ndarray:
@@ -214,7 +227,8 @@ def inverse_complex_cepstrum(c: Any, nd: Any, axis: int = -1) -> np.ndarray:
     Examples
     --------
     >>> x = np.array([1.0, -0.4, 0.3, 0.2])
-    >>> bool(np.allclose(inverse_complex_cepstrum(*complex_cepstrum(x)), x))
+    >>> tau, c, nd = complex_cepstrum(x)
+    >>> bool(np.allclose(inverse_complex_cepstrum(c, nd), x))
     True
     """
     signals = _signals.signals("c", c, axis)

@@ -28,7 +28,7 @@ from ._signals import DetrendSpec, WindowSpec
 def power_spectrum(
     x: Any,
     fs: float = 1.0,
-    window: WindowSpec = "hann",
+    window: WindowSpec = "boxcar",
     detrend: DetrendSpec = "constant",
     scaling: str = "density",
     nfft: Optional[int] = None,
@@ -43,10 +43,14 @@ def power_spectrum(
     fs : float
         Sampling rate, Hz.
     window : str, (str, float) or array_like
-        ``"hann"`` (default; note that scipy's periodogram defaults to the boxcar),
-        ``"hamming"``, ``"blackman"``, ``"flattop"``, ``"boxcar"``, ``("kaiser", beta)``
-        (periodic forms, as scipy's ``get_window``), None for the boxcar, or one weight per
-        sample of the segment.
+        ``"boxcar"`` (default), ``"hann"``, ``"hamming"``, ``"blackman"``, ``"flattop"``,
+        ``("kaiser", beta)`` (periodic forms, as scipy's ``get_window``), None for the boxcar,
+        or one weight per sample of the segment. Each spectral function takes its scipy
+        counterpart's default: the boxcar here, as ``scipy.signal.periodogram`` and the
+        paper's (unwindowed) spectra, and as :func:`power_cepstrum`, the cepstrum of this
+        periodogram; ``"hann"`` in :func:`welch`, as ``scipy.signal.welch``, where short
+        segments would otherwise leak a strong line over the band. Pass ``window="hann"`` for
+        a record whose lines fall between bins.
     detrend : {"constant", "linear", False}
         Remove the mean, the least-squares line, or nothing, before the window.
     scaling : {"density", "spectrum"}

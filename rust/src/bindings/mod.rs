@@ -58,7 +58,7 @@ mod _gearcore {
     #[pymodule_export]
     use super::spectral::{
         cepstral_edit, complex_cepstrum, inverse_complex_cepstrum, lifter, periodogram, power_cepstrum, real_cepstrum,
-        zoom_fft,
+        window, zoom_fft,
     };
     #[pymodule_export]
     use super::welch::{power_cepstrum_of_spectrum, welch, WelchState};

@@ -16,6 +16,7 @@ use super::{detached, to_py_err};
 use crate::error::GearError;
 use crate::spectral::cepstrum::{self, Band, PowerCepstrumOptions};
 use crate::spectral::spectrum::{one_sided_bins, periodogram as periodogram_kernel, PeriodogramOptions};
+use crate::spectral::windows::Window;
 use crate::spectral::zoom::{zoom_fft as zoom_kernel, ZoomOptions};
 use crate::spectral::{Detrend, Scaling};
 
@@ -99,18 +100,15 @@ pub fn periodogram<'py>(
     Ok(out.into_pyarray(py))
 }
 
-type CepstrumAndWork<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<Complex64>>);
+type CepstrumAndQuefrency<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>);
 
-/// power_cepstrum(x, fs, window, detrend, scaling, floor, threads) -> (c, work)
+/// power_cepstrum(x, fs, window, detrend, scaling, floor, threads) -> (c, tau)
 ///
 /// Power cepstra IDFT{ln S} of the rows of `x` (S the two-sided periodogram), shaped like `x`,
-/// and the kernel's work space, n // 2 + 1 complex bins, whose memory then holds the quefrency
-/// axis j / fs (s) in its first n floats: `work.view(np.float64)[:n]` (one fresh n-sized array
-/// fewer, in time and in peak memory). `threads` > 1 splits each long signal's transforms
+/// and their quefrency axis j / fs (s). `threads` > 1 splits each long signal's transforms
 /// between two threads.
 ///
-/// >>> c, work = power_cepstrum(np.array([[1.0, 0.0, 0.5, 0.0]]), 1.0, None, "none", "spectrum", 1e-16, 1)
-/// >>> tau = work.view(np.float64)[:4]
+/// >>> c, tau = power_cepstrum(np.array([[1.0, 0.0, 0.5, 0.0]]), 1.0, None, "none", "spectrum", 1e-16, 1)
 #[pyfunction]
 #[pyo3(signature = (x, fs, window, detrend, scaling, floor, threads))]
 #[allow(clippy::too_many_arguments)]
@@ -123,15 +121,18 @@ pub fn power_cepstrum<'py>(
     scaling: &str,
     floor: f64,
     threads: usize,
-) -> PyResult<CepstrumAndWork<'py>> {
+) -> PyResult<CepstrumAndQuefrency<'py>> {
     let (rows, n) = (x.shape()[0], x.shape()[1]);
     let window = window_values(&window)?;
     let detrend = detrend_from(detrend).map_err(to_py_err)?;
     let scaling = scaling_from(scaling).map_err(to_py_err)?;
     let out = output_array::<f64, _>(py, [rows, n])?;
+    let tau = output_array::<f64, _>(py, n)?;
+    // The work space comes from the output memory too: once freed it is kept for the next
+    // call, whose transforms then meet no page fault in it.
     let work = output_array::<Complex64, _>(py, n / 2 + 1)?;
-    // SAFETY: two new arrays, referred to by nothing else until they are returned.
-    let (signals, spectrum) = unsafe { (out.as_slice_mut()?, work.as_slice_mut()?) };
+    // SAFETY: three new arrays, referred to by nothing else until the first two are returned.
+    let (signals, quefrency, spectrum) = unsafe { (out.as_slice_mut()?, tau.as_slice_mut()?, work.as_slice_mut()?) };
     // The signals are copied into the result while the GIL is held, then transformed in place
     // without it.
     signals.copy_from_slice(x.as_slice()?);
@@ -144,9 +145,10 @@ pub fn power_cepstrum<'py>(
             floor,
         };
         cepstrum::power_cepstrum_in_place(signals, n, &options, spectrum, threads)?;
-        cepstrum::quefrencies_in_work(spectrum, n, fs)
+        cepstrum::quefrencies(quefrency, fs);
+        Ok(())
     })?;
-    Ok((out, work))
+    Ok((out, tau))
 }
 
 /// real_cepstrum(x, nfft, floor) -> (rows, nfft)
@@ -294,4 +296,24 @@ pub fn cepstral_edit<'py>(
         shaped(rows, n, cepstrum::cepstral_edit(&x, n, dt, &bands, keep_below, floor)?)
     })?;
     Ok(out.into_pyarray(py))
+}
+
+/// window(name, n, beta) -> (n,) or None
+///
+/// The periodic window `name` of n samples, as scipy.signal.get_window (beta: the Kaiser
+/// window's, else None); None for the boxcar.
+///
+/// >>> window("hann", 4, None)   # [0, 0.5, 1, 0.5]
+#[pyfunction]
+#[pyo3(signature = (name, n, beta))]
+pub fn window<'py>(
+    py: Python<'py>,
+    name: &str,
+    n: usize,
+    beta: Option<f64>,
+) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+    let weights = Window::from_name(name, beta)
+        .and_then(|w| w.weights(n))
+        .map_err(to_py_err)?;
+    Ok(weights.map(|w| w.into_pyarray(py)))
 }

@@ -147,30 +147,10 @@ pub fn quefrencies(tau: &mut [f64], fs: f64) {
     }
 }
 
-/// The quefrency axis of an `n`-point cepstrum ([`quefrencies`]) written over the work space
-/// of [`power_cepstrum_in_place`] once it is done with it: the first `n` floats of its memory,
-/// which the caller then reads as floats (n / 2 + 1 bins hold n + 2 of them).
-pub fn quefrencies_in_work(spectrum: &mut [Complex64], n: usize, fs: f64) -> Result<()> {
-    if 2 * spectrum.len() < n {
-        return Err(GearError::invalid(
-            "spectrum",
-            format!(
-                "a work buffer of at least {} bins, got {}",
-                n.div_ceil(2),
-                spectrum.len()
-            ),
-        ));
-    }
-    // SAFETY: Complex64 is two f64 in a repr(C) struct: the same memory, and alignment.
-    let floats = unsafe { std::slice::from_raw_parts_mut(spectrum.as_mut_ptr().cast::<f64>(), 2 * spectrum.len()) };
-    quefrencies(&mut floats[..n], fs);
-    Ok(())
-}
-
 /// [`power_cepstrum`] in the signals' own buffer, with a work buffer of `n / 2 + 1` bins: the
 /// caller chooses the memory (the Python binding's is aligned for huge pages, and recycled;
 /// at 2^24 points the page faults of fresh 4 KiB pages cost a quarter of the transforms'
-/// time). The work buffer can then hold the quefrency axis ([`quefrencies`]).
+/// time).
 ///
 /// `threads` > 1 runs each signal of a length divisible by 4 (and of at least 2^17 samples)
 /// on two threads ([`radix2_split`]); the result is the same bit for bit.

@@ -14,6 +14,8 @@
 //!   signal.
 //! * [`welch`]: Welch's average of segments' periodograms (`scipy.signal.welch`), one-shot or
 //!   accumulated chunk by chunk as a run streams.
+//! * [`windows`]: the named windows (Hann, Hamming, Blackman, flat top, Kaiser, boxcar) in
+//!   the periodic forms of `scipy.signal.get_window`, for every function above.
 //! * [`zoom`]: the chirp-z transform on a band `[f_lo, f_hi)`, as `scipy.signal.zoom_fft`.
 //!
 //! Plans are built once per length and kept in a small cache shared by all threads ([`plans`]).
@@ -25,6 +27,7 @@ pub mod plans;
 pub mod radix2_split;
 pub mod spectrum;
 pub mod welch;
+pub mod windows;
 pub mod zoom;
 
 #[cfg(test)]

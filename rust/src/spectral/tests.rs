@@ -534,18 +534,3 @@ fn quefrencies_are_the_sample_index_divided_by_fs() {
     cepstrum::quefrencies(&mut tau, 20_000.0);
     assert_eq!(tau[2000], 0.1);
 }
-
-#[test]
-fn quefrencies_fill_the_first_n_floats_of_the_work_space() {
-    for n in [1, 2, 7, 8] {
-        let mut work = vec![Complex64::new(f64::NAN, f64::NAN); n / 2 + 1];
-        cepstrum::quefrencies_in_work(&mut work, n, 4.0).unwrap();
-        let floats: Vec<f64> = work.iter().flat_map(|z| [z.re, z.im]).collect();
-        for (j, t) in floats[..n].iter().enumerate() {
-            assert_eq!(*t, j as f64 / 4.0, "n {n}, j {j}");
-        }
-        assert!(floats[n..].iter().all(|t| t.is_nan()), "n {n}: written past n");
-    }
-    let err = cepstrum::quefrencies_in_work(&mut [Complex64::new(0.0, 0.0); 2], 5, 1.0).unwrap_err();
-    assert!(err.to_string().contains("spectrum"), "{err}");
-}
