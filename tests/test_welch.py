@@ -3,12 +3,11 @@ the one-shot estimate; the (axis, values) returns of the cepstra."""
 
 import warnings
 
+import gearcore
+import gearcore.signal
 import numpy as np
 import pytest
 import scipy.signal as ss
-
-import gearcore
-import gearcore.signal
 from gearcore.signal.averaging import WelchAccumulator, cepstrum_of_spectrum
 
 
@@ -36,7 +35,7 @@ def assert_close(got, want, rtol=1e-12):
 @pytest.mark.parametrize("scaling", ["density", "spectrum"])
 def test_welch_matches_scipy(rng, window, n, nperseg, noverlap, nfft, scaling):
     x = rng.normal(size=n) + 0.5
-    kwargs = dict(fs=123.0, window=window, nperseg=nperseg, noverlap=noverlap, nfft=nfft, scaling=scaling)
+    kwargs = {"fs": 123.0, "window": window, "nperseg": nperseg, "noverlap": noverlap, "nfft": nfft, "scaling": scaling}
     f, P = gearcore.signal.welch(x, **kwargs)
     f_ref, P_ref = ss.welch(x, **kwargs)
     np.testing.assert_array_equal(f, f_ref)
@@ -71,6 +70,7 @@ def test_welch_defaults_are_scipys(rng):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # scipy warns of the cap even by default
         f_ref, P_ref = ss.welch(x)
+    np.testing.assert_array_equal(f, f_ref)
     assert f.size == 51
     assert_close(P, P_ref)
     # A window's weights set nperseg; an explicit nperseg beyond the signal is capped with a warning.
@@ -119,7 +119,7 @@ def test_the_accumulator_and_welch_give_the_same_numbers(rng):
 
 def test_the_cepstrum_of_a_welch_spectrum_is_the_definition_on_scipys_two_sided_spectrum(rng):
     x = rng.normal(size=8000) + np.sin(np.arange(8000) * 0.3)
-    f, P = gearcore.signal.welch(x, fs=4.0, nperseg=512, nfft=600)
+    _, P = gearcore.signal.welch(x, fs=4.0, nperseg=512, nfft=600)
     tau, c = cepstrum_of_spectrum(P, 4.0, 600)
     _, two_sided = ss.welch(x, fs=4.0, nperseg=512, nfft=600, return_onesided=False)
     two_sided[0] = two_sided[1]
@@ -139,5 +139,5 @@ def test_cepstra_return_their_quefrency_axis_first_as_a_plain_float_array(rng, n
         assert tau.dtype == np.float64 and tau.shape == (n,) and tau.flags.c_contiguous and tau.flags.writeable
         # Not a view into another array (the power cepstrum's used to be its complex work space).
         assert not isinstance(tau.base, np.ndarray)
-    tau, c, nd = gearcore.complex_cepstrum(x, fs=fs, n=2 * n)
+    tau, c, _ = gearcore.complex_cepstrum(x, fs=fs, n=2 * n)
     assert tau.size == c.size == 2 * n and tau[-1] == (2 * n - 1) / fs

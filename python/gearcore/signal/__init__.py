@@ -2,7 +2,15 @@
 returned first): spectra, cepstra, Welch averaging, time-synchronous averaging, and readings
 of a gear pair's lines (sidebands, rahmonics, orders)."""
 
-from .cepstrum import cepstral_edit, complex_cepstrum, inverse_complex_cepstrum, lifter, power_cepstrum, real_cepstrum
+from .averaging import Welch, WelchSpectrum, welch
+from .cepstrum import (
+    cepstral_edit,
+    complex_cepstrum,
+    inverse_complex_cepstrum,
+    lifter,
+    power_cepstrum,
+    real_cepstrum,
+)
 from .readings import (
     GearFrequencies,
     PeakReading,
@@ -22,7 +30,6 @@ from .synchronous import (
     residual_signal,
     tsa,
 )
-from .averaging import Welch, WelchSpectrum, welch
 
 __all__ = [
     "ConditionMetrics",
