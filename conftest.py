@@ -17,13 +17,6 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 # import); they keep that scope until their docstrings import what they use.
 PUBLIC_NAMES_IN_SCOPE = ("gearcore.signal.spectrum", "gearcore.signal.cepstrum", "gearcore.signal.readings")
 
-# Examples that print a wrong value, in files other people are editing: reported, to be fixed there.
-# Not strict, so the fix lands without a change here.
-KNOWN_WRONG = {
-    "gearcore.signal.synchronous.tsa": "the example says 17 revolutions; 2 s at 9.1667 Hz hold 18 whole ones",
-}
-
-
 @pytest.fixture(autouse=True)
 def _doctest_scope(request: pytest.FixtureRequest):
     test = getattr(request.node, "dtest", None)  # a DoctestItem's doctest.DocTest
@@ -50,7 +43,5 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
         test = getattr(item, "dtest", None)
         if test is None:
             continue
-        if test.name in KNOWN_WRONG:
-            item.add_marker(pytest.mark.xfail(reason=KNOWN_WRONG[test.name], strict=False))
         if not h5py and test.name.startswith("gearcore.io.hdf5."):
             item.add_marker(pytest.mark.skip(reason="h5py is not installed (optional: pip install h5py)"))

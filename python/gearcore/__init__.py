@@ -63,6 +63,7 @@ from .signal import (
     sideband_amplitudes,
     strongest_period,
     tsa,
+    welch,
     zoom_spectrum,
 )
 
@@ -133,5 +134,6 @@ __all__ = [
     "strongest_period",
     "sweep",
     "tsa",
+    "welch",
     "zoom_spectrum",
 ]

@@ -119,7 +119,7 @@ def tsa(
     >>> x = np.exp(-((t * f) % 1.0 - 0.5) ** 2 / 1e-4) + np.random.default_rng(0).normal(0, 1, t.size)
     >>> a = tsa(x, fs, f)
     >>> a.points, a.revolutions, round(float(a.angle[a.average.argmax()] / (2 * np.pi)), 2)
-    (4096, 17, 0.5)
+    (4096, 18, 0.5)
     """
     x = _validate.float_array("x", x, 1)
     fs = _validate.positive("fs", fs)

@@ -147,30 +147,10 @@ pub fn quefrencies(tau: &mut [f64], fs: f64) {
     }
 }
 
-/// The quefrency axis of an `n`-point cepstrum ([`quefrencies`]) written over the work space
-/// of [`power_cepstrum_in_place`] once it is done with it: the first `n` floats of its memory,
-/// which the caller then reads as floats (n / 2 + 1 bins hold n + 2 of them).
-pub fn quefrencies_in_work(spectrum: &mut [Complex64], n: usize, fs: f64) -> Result<()> {
-    if 2 * spectrum.len() < n {
-        return Err(GearError::invalid(
-            "spectrum",
-            format!(
-                "a work buffer of at least {} bins, got {}",
-                n.div_ceil(2),
-                spectrum.len()
-            ),
-        ));
-    }
-    // SAFETY: Complex64 is two f64 in a repr(C) struct: the same memory, and alignment.
-    let floats = unsafe { std::slice::from_raw_parts_mut(spectrum.as_mut_ptr().cast::<f64>(), 2 * spectrum.len()) };
-    quefrencies(&mut floats[..n], fs);
-    Ok(())
-}
-
 /// [`power_cepstrum`] in the signals' own buffer, with a work buffer of `n / 2 + 1` bins: the
 /// caller chooses the memory (the Python binding's is aligned for huge pages, and recycled;
 /// at 2^24 points the page faults of fresh 4 KiB pages cost a quarter of the transforms'
-/// time). The work buffer can then hold the quefrency axis ([`quefrencies`]).
+/// time).
 ///
 /// `threads` > 1 runs each signal of a length divisible by 4 (and of at least 2^17 samples)
 /// on two threads ([`radix2_split`]); the result is the same bit for bit.
@@ -512,5 +492,49 @@ pub fn cepstral_edit(
         plans::irfft(inverse.as_ref(), &mut spectrum, row, &mut scratch)?;
         row.iter_mut().for_each(|v| *v *= norm);
     }
+    Ok(out)
+}
+
+/// The power cepstrum of a one-sided power spectrum `pxx` of an `nfft`-point transform
+/// (`nfft / 2 + 1` bins, `nfft >= 2`), as a Welch average gives it: `IDFT{ ln S }` of the
+/// two-sided `S` (the doubled bins halved), the power cepstrum's rules applied (the DC bin,
+/// rounding noise once each segment's mean is removed, takes its neighbour's value; bins below
+/// `floor` times the peak are raised to it). A spectrum of zeros, which has no logarithm, gives
+/// a cepstrum of zeros (that of a flat spectrum) rather than an error: an accumulator asked
+/// for its cepstrum before any signal has reached it.
+pub fn power_cepstrum_of_spectrum(pxx: &[f64], nfft: usize, floor: f64) -> Result<Vec<f64>> {
+    if nfft < 2 || pxx.len() != nfft / 2 + 1 {
+        return Err(GearError::invalid(
+            "pxx",
+            format!(
+                "nfft // 2 + 1 = {} bins of an nfft >= 2, got {}",
+                nfft / 2 + 1,
+                pxx.len()
+            ),
+        ));
+    }
+    check_finite("pxx", pxx)?;
+    if pxx.iter().any(|&s| s < 0.0) {
+        return Err(GearError::invalid("pxx", "a power spectrum (values >= 0)"));
+    }
+    check_floor(floor)?;
+    let mut out = try_zeros(nfft)?;
+    let mut spectrum = try_complex_zeros(pxx.len())?;
+    let mut two_sided = try_zeros(pxx.len())?;
+    two_sided.copy_from_slice(pxx);
+    super::spectrum::unfold_one_sided(&mut two_sided, nfft);
+    two_sided[0] = two_sided[1];
+    let peak = two_sided.iter().fold(0.0, |m: f64, &s| m.max(s));
+    if peak == 0.0 {
+        return Ok(out);
+    }
+    let level = floor_level(peak, floor)?;
+    for (z, &s) in spectrum.iter_mut().zip(&two_sided) {
+        *z = Complex64::new(s.max(level).ln(), 0.0);
+    }
+    let inverse = plans::real_inverse(nfft)?;
+    plans::irfft(inverse.as_ref(), &mut spectrum, &mut out, &mut Vec::new())?;
+    let norm = 1.0 / nfft as f64;
+    out.iter_mut().for_each(|v| *v *= norm);
     Ok(out)
 }
