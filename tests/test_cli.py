@@ -1,4 +1,4 @@
-"""The gearcore command: the paper run's summary.json holds the paper's findings (MODEL.md
+"""The gearcore command: the paper run's summary.json holds the paper's findings (docs/theory.md
 section 6); simulate and analyze round-trip files; errors are one line."""
 
 import json

@@ -1,4 +1,4 @@
-"""diagnose() names the paper's classes (MODEL.md section 6) on simulated records of both
+"""diagnose() names the paper's classes (docs/theory.md section 6) on simulated records of both
 gears, at several severities, speeds and loads; the thresholds are in gearcore.diagnosis."""
 
 import numpy as np

@@ -1,7 +1,7 @@
 """Physics verification of gearcore against independent references.
 
 Every assertion compares with something the package does not compute: the numbers of
-MODEL.md, formulas written out here (the mesh stiffness rule of MODEL.md section 2, the closed
+docs/theory.md, formulas written out here (the mesh stiffness rule of docs/theory.md section 2, the closed
 form damped oscillator, its exact propagation across constant-stiffness segments), or
 scipy.integrate.solve_ivp. The exceptions are the comparisons of runs of different resolution
 (accuracy of the defaults) and of the two models of the same physics (torsional vs elastic).
@@ -26,7 +26,7 @@ from gearcore import (
     simulate,
 )
 
-# MODEL.md section 1, written out independently of the package.
+# docs/theory.md section 1, written out independently of the package.
 Z1, Z2 = 22, 44
 MODULE = 2e-3
 ALPHA = math.radians(20.0)
@@ -65,12 +65,12 @@ def exact_constant(m, c, k, f, u0, v0, t):
 
 
 def tooth_mult(pinion, wheel):
-    """mult(n) = pinion[n mod Z1] * wheel[n mod Z2] (MODEL.md section 2) as a function."""
+    """mult(n) = pinion[n mod Z1] * wheel[n mod Z2] (docs/theory.md section 2) as a function."""
     return lambda n: pinion[n % len(pinion)] * wheel[n % len(wheel)]
 
 
 def segment_level(j, mult, k_max=K_MAX, k_min=K_MIN):
-    """MODEL.md section 2: segment 2n is cycle n's double contact, 2n + 1 its single contact."""
+    """docs/theory.md section 2: segment 2n is cycle n's double contact, 2n + 1 its single contact."""
     n = j // 2
     if j % 2 == 0:
         return k_max * (mult(n - 1) + mult(n)) / 2  # n - 1 = -1 wraps to tooth Z - 1
@@ -105,7 +105,7 @@ def healthy(n):
 
 
 # --------------------------------------------------------------------------------------------
-# MODEL.md section 1
+# docs/theory.md section 1
 
 
 def test_paper_data_set_numbers():
@@ -147,7 +147,7 @@ def test_paper_numbers_agree_with_the_formulas_written_out_here():
 
 
 def test_local_natural_frequencies_and_damping_ratios_of_model_section_4():
-    # MODEL.md section 4 quotes 3763 Hz at k_max and 2661 Hz at k_min; sqrt(k / m_e) / 2 pi
+    # docs/theory.md section 4 quotes 3763 Hz at k_max and 2661 Hz at k_min; sqrt(k / m_e) / 2 pi
     # with m_e = 0.10745 kg gives 3760.9 and 2659.4 Hz (0.06 % lower, see the report).
     assert math.sqrt(K_MAX / M_E) / (2 * math.pi) == pytest.approx(3763, rel=1e-3)
     assert math.sqrt(K_MIN / M_E) / (2 * math.pi) == pytest.approx(2661, rel=1e-3)
@@ -161,7 +161,7 @@ def test_local_natural_frequencies_and_damping_ratios_of_model_section_4():
 
 
 # --------------------------------------------------------------------------------------------
-# Mesh stiffness (MODEL.md section 2)
+# Mesh stiffness (docs/theory.md section 2)
 
 FRACTIONS = np.array([0.01, 0.2, 0.5, 0.659, 0.661, 0.8, 0.99])
 
@@ -535,7 +535,7 @@ def test_simulate_paper_case_matches_the_exact_piecewise_solution():
 
 def test_simulate_when_breakpoints_fall_on_samples_has_no_glitch():
     # f_e = 200 Hz at fs = 20 kHz: n T_e lands on every 100th sample and (n + 0.66) T_e on
-    # sample 66 of each cycle, up to rounding (MODEL.md section 4, the sub-ulp step hazard).
+    # sample 66 of each cycle, up to rounding (docs/theory.md section 4, the sub-ulp step hazard).
     speed = 200.0 * 60 / Z1
     t_e = 60.0 / (Z1 * speed)
     assert t_e * 20_000 == pytest.approx(100.0, rel=1e-15)
@@ -598,5 +598,5 @@ def test_simulate_defaults_accuracy_against_a_much_finer_run_and_the_exact_solut
     assert err_fine < 1e-3
     assert err_exact < 1e-3
     assert err_fine_exact < err_exact / 100  # the fine run is the better reference, by ~16^2
-    # MODEL.md section 4: q / static spans about -0.10 to 2.40 with proportional damping.
+    # docs/theory.md section 4: q / static spans about -0.10 to 2.40 with proportional damping.
     assert span[0] == pytest.approx(-0.10, abs=0.03) and span[1] == pytest.approx(2.40, abs=0.03)

@@ -56,7 +56,7 @@ def test_a_cracked_pinion_tooth_raises_the_shaft_rahmonic():
 
 
 def test_wear_on_all_pinion_teeth_raises_the_mesh_harmonics():
-    """MODEL.md section 6 with the potential-energy stiffness: a uniform stiffness loss on every
+    """docs/theory.md section 6 with the potential-energy stiffness: a uniform stiffness loss on every
     tooth keeps k(t) periodic with T_e but lowers it, so q and its mesh harmonics grow (about
     1 / (1 - severity) for the quasi-static part) and the 1/f1 rahmonic stays near healthy."""
     fs, fe = 5000.0, PAIR.mesh_frequency(550.0)

@@ -1,6 +1,6 @@
 """The two-DOF torsional model with the potential-energy stiffness (the N-DOF smooth-stiffness
 integrator, rust/src/newmark/smooth_ndof.rs): against the rectangular N-DOF integrator, against
-the elastic mode of MODEL.md section 3, its order, chunking and bad input."""
+the elastic mode of docs/theory.md section 3, its order, chunking and bad input."""
 
 import math
 
@@ -49,7 +49,7 @@ def test_flat_curves_reproduce_the_rectangular_ndof_integrator():
 
 
 def test_torsional_run_gives_the_elastic_mode():
-    """MODEL.md section 3: q = r1 theta1 + r2 theta2 of the two-DOF model obeys the elastic
+    """docs/theory.md section 3: q = r1 theta1 + r2 theta2 of the two-DOF model obeys the elastic
     mode's equation, and the Newmark step commutes with that projection (smooth_ndof.rs), so the
     two runs differ by rounding only: 1e-16 per step at most adding up over the 6e5 steps here
     would be 6e-11 of the static deflection; measured 2e-14."""

@@ -1,4 +1,4 @@
-"""The paper's diagnosis on simulated signals (MODEL.md section 6) and the readings on a
+"""The paper's diagnosis on simulated signals (docs/theory.md section 6) and the readings on a
 measured gearbox (tests/data, SpectraQuest rig, CC BY 4.0)."""
 
 from pathlib import Path
@@ -41,7 +41,7 @@ def lines(run, center, orders):
 def test_healthy_cepstrum_has_the_mesh_rahmonics_and_the_22nd_at_one_turn(runs):
     healthy = runs["healthy"]
     te = rahmonics(healthy, TE, 5)
-    assert np.all(te > 0.1)  # peaks at k T_e (MODEL.md section 6), measured 0.57 .. 0.14
+    assert np.all(te > 0.1)  # peaks at k T_e (docs/theory.md section 6), measured 0.57 .. 0.14
     # 1/f1 = 22 T_e: the healthy level there is the 22nd mesh rahmonic, about 0.047.
     assert rahmonics(healthy, T1, 1)[0] == pytest.approx(0.047, rel=0.15)
 

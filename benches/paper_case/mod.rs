@@ -1,4 +1,4 @@
-//! The paper's gear pair (MODEL.md sections 2-4) as the Criterion benchmarks build it, shared
+//! The paper's gear pair (docs/theory.md sections 2-4) as the Criterion benchmarks build it, shared
 //! by `benches/newmark.rs` and `benches/smooth.rs` (a folder, so that cargo does not take it
 //! for a benchmark of its own). Each benchmark binary uses a part of it.
 #![allow(dead_code)]

@@ -1,7 +1,7 @@
 """The paper's four simulated cases end to end (Fakhfakh, Chaari & Haddar 2005, section 4):
 simulate, read the signatures, diagnose, draw Figs. 3-7, 9 and 11, and write a summary.
 
-Signatures read from each case's transmission error q (MODEL.md section 6):
+Signatures read from each case's transmission error q (docs/theory.md section 6):
 
 * mesh harmonics: amplitudes at k fe, k = 1..4 (Hann power spectrum, sqrt(2 S));
 * sidebands: amplitudes at fe + n f1, n = -3..3 without 0;

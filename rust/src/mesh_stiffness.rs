@@ -1,4 +1,4 @@
-//! Mesh stiffness k(t) as a lazy timeline of constant segments (MODEL.md section 2).
+//! Mesh stiffness k(t) as a lazy timeline of constant segments (docs/theory.md section 2).
 //!
 //! Segment `j` covers the half-open interval `[start(j), start(j + 1))`. For the rectangular
 //! wave of mesh period `T_e` and contact ratio `eps`, cycle `n` has two segments:

@@ -17,7 +17,7 @@ The rule implemented, step by step (measured values on the paper's 22/44 pair at
    ratio must also be :data:`BASELINE_FACTOR` = 10 times the baseline's, so that the
    measurement noise of a real record, present in both, does not count as modulation.
 2. Which gear. For the 22/44 pair f1 = 2 f2: every pinion sideband k fe +- n f1 is also a
-   wheel sideband, and every rahmonic of 1/f2 = 2/f1 is also one of 1/f1 (MODEL.md section
+   wheel sideband, and every rahmonic of 1/f2 = 2/f1 is also one of 1/f1 (docs/theory.md section
    5). Only a wheel defect puts energy at the sidebands n f2 that are not multiples of f1
    (odd n), and only a pinion defect puts rahmonics at the quefrencies k/f1 that are not
    multiples of 1/f2 (odd k). ``wheel_share``, the energy of the wheel-only sidebands over all

@@ -110,7 +110,7 @@ def simulate(  # type: ignore[misc]
     Notes
     -----
     The run starts from the static deflection q = F / k(0+) at rest. Steps land on every
-    stiffness breakpoint and every output sample (MODEL.md section 4), so the error is of
+    stiffness breakpoint and every output sample (docs/theory.md section 4), so the error is of
     second order in the step: with the defaults it is 3e-5 of the static deflection on the
     paper's case (against a run 16 times finer).
 

@@ -1,4 +1,4 @@
-"""Tooth defects as stiffness factors per tooth (MODEL.md section 2).
+"""Tooth defects as stiffness factors per tooth (docs/theory.md section 2).
 
 A defect multiplies the stiffness of the tooth pairs it takes part in by ``1 - severity``.
 Pair n joins pinion tooth ``n mod z1`` and wheel tooth ``n mod z2``; its factor is the product

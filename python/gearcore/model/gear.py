@@ -1,5 +1,5 @@
 """The spur gear pair: tooth counts, involute geometry, inertias and the derived quantities of
-the paper's section 2 (MODEL.md section 1)."""
+the paper's section 2 (docs/theory.md section 1)."""
 
 from __future__ import annotations
 

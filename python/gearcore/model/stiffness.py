@@ -1,4 +1,4 @@
-"""Models of the mesh stiffness k(t) (MODEL.md section 2).
+"""Models of the mesh stiffness k(t) (docs/theory.md section 2).
 
 :class:`RectangularStiffness` is the paper's wave: k_max while two tooth pairs are in contact,
 k_min while one is, with jumps at ``n T_e`` and ``(n + eps - 1) T_e``; defects scale it tooth by

@@ -15,7 +15,7 @@ both :func:`welch` and :class:`WelchAccumulator`: it takes the samples as they c
 the segments in time order, so the result does not depend on how the signal was cut into
 chunks, to the bit.
 
-Power cepstrum (paper eq. 15, MODEL.md section 5): C(tau) = IFFT{ ln S(f) } of the two-sided
+Power cepstrum (paper eq. 15, docs/theory.md section 5): C(tau) = IFFT{ ln S(f) } of the two-sided
 power spectrum S (the one-sided estimate with its factor 2 undone), quefrency tau = j / fs in
 seconds, natural log, numpy's IFFT normalisation (1/N). The DC bin, rounding noise once the
 mean is removed, takes the value of its neighbour, and every bin is floored at

@@ -1,4 +1,4 @@
-"""Cepstra, liftering and cepstral editing (MODEL.md section 5, paper eq. 15).
+"""Cepstra, liftering and cepstral editing (docs/theory.md section 5, paper eq. 15).
 
 Definitions (natural logarithm, inverse DFT normalised by 1/n as numpy's ``ifft``):
 

@@ -1,7 +1,7 @@
 """Gear-aware readings of spectra and cepstra: the frequencies of a gear pair, the sidebands
 around its mesh harmonics, the rahmonics of its shafts, and order axes.
 
-For a pinion of z1 teeth at N1 rpm driving a wheel of z2 teeth (MODEL.md section 1):
+For a pinion of z1 teeth at N1 rpm driving a wheel of z2 teeth (docs/theory.md section 1):
 f1 = N1 / 60, f2 = f1 z1 / z2, the mesh frequency fe = z1 f1, and the hunting-tooth frequency
 fe / lcm(z1, z2), the rate at which the same pair of teeth meets again. A localised defect on
 the pinion modulates the mesh once per turn: sidebands at k fe +- n f1 in the spectrum and

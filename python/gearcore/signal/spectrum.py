@@ -1,4 +1,4 @@
-"""Power spectrum and zoom spectrum of sampled signals (MODEL.md section 5).
+"""Power spectrum and zoom spectrum of sampled signals (docs/theory.md section 5).
 
 The power spectrum is the one-sided periodogram with ``scipy.signal.periodogram``'s
 conventions, so that its numbers can be compared with scipy's. For a segment x_j (j < m) with

@@ -13,7 +13,7 @@
 //! |X| for the others) is raised to that level, so that an exact zero (a sine on a bin, a
 //! zero-padded pulse) gives a finite cepstrum; the bins that matter are untouched.
 //!
-//! Power cepstrum and the removed mean (MODEL.md section 5): once the mean is removed (any
+//! Power cepstrum and the removed mean (docs/theory.md section 5): once the mean is removed (any
 //! detrend), the DC bin of S is rounding noise (for `gearcore.simulate`'s 2 s record, density
 //! scaling: ln S_0 = -95 against a median of -42) and would shift every coefficient by
 //! (ln S_0 - ln S_1) / n; it takes the

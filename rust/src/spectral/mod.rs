@@ -1,4 +1,4 @@
-//! Spectra and cepstra of sampled signals (MODEL.md section 5).
+//! Spectra and cepstra of sampled signals (docs/theory.md section 5).
 //!
 //! Every kernel takes `rows` signals of `n` samples stored one after the other (a C-order
 //! `(rows, n)` array) and returns its results in the same layout. Transforms follow RustFFT's

@@ -119,7 +119,7 @@ fn linear_detrend_removes_a_line_exactly() {
     assert!(max_abs(&s) < 1e-24, "{}", max_abs(&s));
 }
 
-/// The power cepstrum by an O(n^2) DFT, as MODEL.md section 5 defines it.
+/// The power cepstrum by an O(n^2) DFT, as docs/theory.md section 5 defines it.
 fn naive_power_cepstrum(x: &[f64], options: &PowerCepstrumOptions) -> Vec<f64> {
     let n = x.len();
     let skip_dc = options.detrend == Detrend::Constant;
