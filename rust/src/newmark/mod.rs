@@ -23,6 +23,7 @@
 pub mod ndof;
 pub mod parallel;
 pub mod periodic;
+pub mod run;
 pub mod sdof;
 pub mod smooth;
 pub mod smooth_ndof;

@@ -381,6 +381,12 @@ unsafe fn constant_load_steps_fma(
     constant_load_steps::<Fused>(level, jump, state, head, stride, records, first, tail, out)
 }
 
+/// The levels a run has met, by stiffness, kept from one call to the next by
+/// `run::Integrator`: for the system, method, grid and constant load they were built with only
+/// (hence crate-private).
+#[derive(Default)]
+pub(crate) struct SdofLevels(HashMap<u64, Level>);
+
 struct SdofStepper<'s, 'o> {
     system: &'s Sdof<'s>,
     method: Method,
@@ -522,7 +528,30 @@ pub fn integrate<T: Timeline>(
     n_out: usize,
     out: SdofOutput,
 ) -> Result<()> {
-    let method = method.into();
+    integrate_with(
+        system,
+        method.into(),
+        timeline,
+        grid,
+        state,
+        n_out,
+        out,
+        &mut SdofLevels::default(),
+    )
+}
+
+/// [`integrate`] with the levels of earlier calls of the same run, which it extends.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn integrate_with<T: Timeline>(
+    system: &Sdof,
+    method: Method,
+    timeline: &T,
+    grid: &Grid,
+    state: &mut SdofState,
+    n_out: usize,
+    out: SdofOutput,
+    levels: &mut SdofLevels,
+) -> Result<()> {
     check_positive("m", system.mass)?;
     out.check(n_out)?;
     let t_end = grid.time(state.position.step + n_out as u64 * grid.substeps());
@@ -537,13 +566,16 @@ pub fn integrate<T: Timeline>(
         v: state.v,
         // A placeholder until `set_stiffness` below puts the first segment's level in force.
         level: Level::new(Scheme::default().into(), system, 0.0, h, 0.0),
-        levels: HashMap::new(),
+        levels: std::mem::take(&mut levels.0),
         out,
     };
     let t0 = grid.time(state.position.step);
-    stepper.set_stiffness(timeline.segment_stiffness(state.position.segment), t0)?;
     let mut position = state.position;
-    drive(&mut stepper, timeline, grid, &mut position, n_out)?;
+    let run = stepper
+        .set_stiffness(timeline.segment_stiffness(state.position.segment), t0)
+        .and_then(|()| drive(&mut stepper, timeline, grid, &mut position, n_out));
+    levels.0 = std::mem::take(&mut stepper.levels);
+    run?;
     *state = SdofState {
         position,
         u: stepper.u,
@@ -553,7 +585,9 @@ pub fn integrate<T: Timeline>(
 }
 
 /// A stiffness that varies within each step (the Fourier series of the mesh): k and c are
-/// evaluated at every step's end, and the acceleration is carried as state.
+/// evaluated at every step's end, and the acceleration is carried as state (taken from the
+/// equation of motion at the start of each call: chunks equal one run to rounding; see
+/// [`integrate_smooth_from`] for bit identity).
 pub fn integrate_smooth(
     system: &Sdof,
     scheme: Scheme,
@@ -563,6 +597,23 @@ pub fn integrate_smooth(
     n_out: usize,
     out: SdofOutput,
 ) -> Result<()> {
+    integrate_smooth_from(system, scheme, stiffness, grid, state, None, n_out, out).map(|_| ())
+}
+
+/// [`integrate_smooth`] from the acceleration `a` that a previous call returned (None: that of
+/// the equation of motion); returns the end acceleration, with which the next call continues
+/// the run bit for bit.
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_smooth_from(
+    system: &Sdof,
+    scheme: Scheme,
+    stiffness: &dyn Fn(f64) -> f64,
+    grid: &Grid,
+    state: &mut SdofState,
+    a: Option<f64>,
+    n_out: usize,
+    out: SdofOutput,
+) -> Result<f64> {
     check_positive("m", system.mass)?;
     state.position.check_on_output(grid)?;
     out.check(n_out)?;
@@ -575,7 +626,10 @@ pub fn integrate_smooth(
     let mut t = grid.time(start);
     let mut k = stiffness(t);
     let mut c = system.damping.at(k);
-    let mut a = (system.force.scalar(t) - c * v - k * u) / m;
+    let mut a = a.unwrap_or_else(|| (system.force.scalar(t) - c * v - k * u) / m);
+    if !a.is_finite() {
+        return Err(GearError::invalid("a", format!("a finite acceleration, got {a}")));
+    }
     for s in 0..=n_steps {
         if s % grid.substeps() == 0 && s < n_steps {
             let i = (s / grid.substeps()) as usize;
@@ -606,7 +660,7 @@ pub fn integrate_smooth(
     state.position.step = start + n_steps;
     state.u = u;
     state.v = v;
-    Ok(())
+    Ok(a)
 }
 
 #[cfg(test)]

@@ -115,7 +115,7 @@ impl Stepper for SmoothStepper<'_, '_> {
 /// [`super::sdof::integrate`]: the start state and every `grid.substeps()` steps after it. A
 /// run cut into chunks gives the numbers of one run to rounding, not bit for bit: each chunk
 /// recomputes the acceleration from the equation of motion, which the carried one equals to
-/// rounding.
+/// rounding ([`integrate_from`] carries it across calls instead).
 pub fn integrate(
     system: &Sdof,
     scheme: Scheme,
@@ -125,6 +125,23 @@ pub fn integrate(
     n_out: usize,
     out: SdofOutput,
 ) -> Result<()> {
+    integrate_from(system, scheme, mesh, grid, state, None, n_out, out).map(|_| ())
+}
+
+/// [`integrate`] from the acceleration `a` that a previous call returned (None: that of the
+/// equation of motion); returns the end acceleration, with which the next call continues the
+/// run bit for bit.
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_from(
+    system: &Sdof,
+    scheme: Scheme,
+    mesh: &TabulatedMesh,
+    grid: &Grid,
+    state: &mut SdofState,
+    a: Option<f64>,
+    n_out: usize,
+    out: SdofOutput,
+) -> Result<f64> {
     check_positive("m", system.mass)?;
     for (name, slice) in [("u", &out.u), ("v", &out.v), ("a", &out.a), ("k", &out.k)] {
         if !slice.is_empty() && slice.len() != n_out {
@@ -151,13 +168,19 @@ pub fn integrate(
         out,
     };
     stepper.restart(t0)?;
+    if let Some(a) = a {
+        if !a.is_finite() {
+            return Err(GearError::invalid("a", format!("a finite acceleration, got {a}")));
+        }
+        stepper.a = a;
+    }
     drive(&mut stepper, mesh, grid, &mut position, n_out)?;
     *state = SdofState {
         position,
         u: stepper.u,
         v: stepper.v,
     };
-    Ok(())
+    Ok(stepper.a)
 }
 
 #[cfg(test)]

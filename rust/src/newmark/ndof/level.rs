@@ -142,7 +142,7 @@ impl Level {
     /// first time a run needs it, so that a level that never spans a whole stride costs nothing
     /// more (a thread that finds another building it waits for that one). Newmark's
     /// takes `stride` products of 2n x 2n matrices: at 189 substeps 0.04 ms for two DOF and
-    /// 5 ms for 32 (as long as 18 strides stepped), once per level (see `level_cache`).
+    /// 5 ms for 32 (as long as 18 strides stepped), once per level of a run (see `NdofLevels`).
     pub(super) fn build_jump_once(
         &self,
         system: &Ndof,
@@ -164,12 +164,6 @@ impl Level {
             };
             Jump { map, load }
         });
-    }
-
-    /// The f64 values the level holds, its jump counted whether built or not.
-    pub(super) fn values(&self) -> usize {
-        let d = self.constant_load.len();
-        self.map.len() + self.load0.len() + self.load1.len() + self.accel.len() + d + d * d + d
     }
 
     /// The exact step of `x' = A x + G f` with `A = [[0, I], [-M^-1 K, -M^-1 C]]` and

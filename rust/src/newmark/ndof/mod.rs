@@ -15,16 +15,17 @@
 //! that end on breakpoints factor their own matrix, in preallocated space, and step directly.
 //!
 //! Here: the system, its state and output, the stepper and [`integrate`]; `level` builds the
-//! maps, `level_cache` keeps them from one call to the next, `hot_loop` runs them, `cholesky`
-//! holds the factorisations.
+//! maps, `hot_loop` runs them, `cholesky` holds the factorisations. A run cut into calls keeps
+//! its levels in [`NdofLevels`] (`run::Integrator`), since building a level's maps costs far
+//! more than a short call's steps: with its sample-to-sample jump, 0.1 ms a level for the
+//! torsional model at 189 substeps (5 ms at 32 DOF), where 64 of its output samples cost
+//! about 1 us.
 
 mod cholesky;
 mod hot_loop;
 mod level;
-mod level_cache;
 
 use std::collections::HashMap;
-use std::sync::Arc;
 
 pub(super) use cholesky::{factor_in_place, factor_scratch, solve};
 use cholesky::{factor_small_in_place, not_positive_definite, solve_small, Solve, SMALL};
@@ -32,7 +33,6 @@ use cholesky::{factor_small_in_place, not_positive_definite, solve_small, Solve,
 use hot_loop::dispatch_constant_load_steps_fma;
 use hot_loop::{affine, dispatch_constant_load_steps, write_sample, Scratch};
 use level::{equilibrium_acceleration, step_increment, Level, StepWork};
-use level_cache::CallKey;
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::{Mat, MatMut};
@@ -223,6 +223,15 @@ pub struct NdofOutput<'o> {
     pub k: &'o mut [f64],
 }
 
+/// The levels a run has met, by stiffness, kept from one call to the next by
+/// `run::Integrator`: for the system, method, grid and constant load they were built with only
+/// (hence crate-private).
+#[derive(Default)]
+pub(crate) struct NdofLevels {
+    levels: Vec<Level>,
+    index_of: HashMap<u64, usize>,
+}
+
 struct NdofStepper<'s, 'o> {
     system: &'s Ndof<'s>,
     method: Method,
@@ -231,10 +240,8 @@ struct NdofStepper<'s, 'o> {
     mass: Mat<f64>,
     /// x = (u, v).
     x: Vec<f64>,
-    /// The levels met in this call (kept across calls by `level_cache`), by stiffness.
-    levels: Vec<Arc<Level>>,
-    level_of: HashMap<u64, usize>,
-    call: CallKey,
+    /// The levels met in this run, by stiffness.
+    levels: NdofLevels,
     level: usize,
     /// M^-1 f: constant under a constant load, else updated where a sample is recorded.
     minv_f: Vec<f64>,
@@ -281,7 +288,7 @@ impl NdofStepper<'_, '_> {
     fn state_at(&mut self, position: Position, t: f64) -> NdofState {
         let n = self.system.n;
         self.update_accel_load(t);
-        let level = &self.levels[self.level];
+        let level = &self.levels.levels[self.level];
         let s = &mut self.scratch;
         if self.fused {
             affine::<Fused, 0, 0>(n, 2 * n, &level.accel, &self.x, &self.minv_f, &mut s.a, &mut s.odd);
@@ -302,18 +309,18 @@ impl Stepper for NdofStepper<'_, '_> {
         if !(k.is_finite() && k >= 0.0) {
             return Err(GearError::invalid("stiffness", format!("finite values >= 0, got {k}")));
         }
-        self.level = match self.level_of.get(&k.to_bits()) {
+        self.level = match self.levels.index_of.get(&k.to_bits()) {
             Some(&level) => level,
             None => {
                 let constant = match self.system.force {
                     Force::Constant(f) => Some(f),
                     Force::Sampled { .. } => None,
                 };
-                let (system, method, mass, h) = (self.system, self.method, &self.mass, self.h);
-                let level = level_cache::level(&self.call, k, || Level::new(system, method, mass, k, h, constant))?;
-                self.levels.push(level);
-                self.level_of.insert(k.to_bits(), self.levels.len() - 1);
-                self.levels.len() - 1
+                let level = Level::new(self.system, self.method, &self.mass, k, self.h, constant)?;
+                let levels = &mut self.levels;
+                levels.levels.push(level);
+                levels.index_of.insert(k.to_bits(), levels.levels.len() - 1);
+                levels.levels.len() - 1
             }
         };
         Ok(())
@@ -322,7 +329,7 @@ impl Stepper for NdofStepper<'_, '_> {
     fn regular_steps(&mut self, grid: &Grid, from: u64, to: u64, recorder: &mut Recorder) {
         let n = self.system.n;
         if let Force::Constant(f) = self.system.force {
-            let level = &self.levels[self.level];
+            let level = &self.levels.levels[self.level];
             if level.jump().is_none() && recorder.spans_a_stride(from, to) {
                 level.build_jump_once(self.system, self.method, &self.mass, self.h, f, recorder.substeps);
             }
@@ -343,7 +350,7 @@ impl Stepper for NdofStepper<'_, '_> {
         for s in from + 1..=to {
             self.system.force.eval(grid.time(s), &mut self.f1);
             let (f0, f1) = (&self.f0, &self.f1);
-            let level = &self.levels[self.level];
+            let level = &self.levels.levels[self.level];
             let scratch = &mut self.scratch;
             scratch.load.fill(0.0);
             for i in 0..n {
@@ -372,7 +379,11 @@ impl Stepper for NdofStepper<'_, '_> {
     }
 
     fn step_between(&mut self, t0: f64, t1: f64) -> Result<()> {
-        let (k, c, h) = (self.levels[self.level].k, self.levels[self.level].c, t1 - t0);
+        let (k, c, h) = (
+            self.levels.levels[self.level].k,
+            self.levels.levels[self.level].c,
+            t1 - t0,
+        );
         let system = self.system;
         system.force.eval(t0, &mut self.f0);
         system.force.eval(t1, &mut self.f1);
@@ -421,7 +432,7 @@ impl Stepper for NdofStepper<'_, '_> {
     fn record(&mut self, index: usize, t: f64) {
         // The same arithmetic as the fast loop's samples, so that chunking changes no bit.
         self.update_accel_load(t);
-        let (n, level, minv_f) = (self.system.n, &self.levels[self.level], &self.minv_f);
+        let (n, level, minv_f) = (self.system.n, &self.levels.levels[self.level], &self.minv_f);
         if self.fused {
             write_sample::<Fused, 0, 0>(n, level, &self.x, minv_f, &mut self.scratch, &mut self.out, index);
         } else {
@@ -441,6 +452,30 @@ pub fn integrate<T: Timeline>(
     state: &mut NdofState,
     n_out: usize,
     out: NdofOutput,
+) -> Result<()> {
+    integrate_with(
+        system,
+        method.into(),
+        timeline,
+        grid,
+        state,
+        n_out,
+        out,
+        &mut NdofLevels::default(),
+    )
+}
+
+/// [`integrate`] with the levels of earlier calls of the same run, which it extends.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn integrate_with<T: Timeline>(
+    system: &Ndof,
+    method: Method,
+    timeline: &T,
+    grid: &Grid,
+    state: &mut NdofState,
+    n_out: usize,
+    out: NdofOutput,
+    levels: &mut NdofLevels,
 ) -> Result<()> {
     system.validate()?;
     let n = system.n;
@@ -469,7 +504,6 @@ pub fn integrate<T: Timeline>(
         load: vec![0.0; 2 * n],
         a: vec![0.0; n],
     };
-    let method = method.into();
     let mut stepper = NdofStepper {
         system,
         method,
@@ -477,9 +511,7 @@ pub fn integrate<T: Timeline>(
         fused: cpu_has_fma(),
         mass,
         x: [state.u.as_slice(), state.v.as_slice()].concat(),
-        levels: vec![],
-        level_of: HashMap::new(),
-        call: CallKey::new(system, method, grid.step_length(), grid.substeps()),
+        levels: std::mem::take(levels),
         level: 0,
         minv_f,
         f0: vec![0.0; n],
@@ -489,10 +521,14 @@ pub fn integrate<T: Timeline>(
         out,
     };
     let mut position = state.position;
-    stepper.set_stiffness(timeline.segment_stiffness(position.segment), grid.time(position.step))?;
-    drive(&mut stepper, timeline, grid, &mut position, n_out)?;
-    *state = stepper.state_at(position, grid.time(position.step));
-    Ok(())
+    let run = stepper
+        .set_stiffness(timeline.segment_stiffness(position.segment), grid.time(position.step))
+        .and_then(|()| drive(&mut stepper, timeline, grid, &mut position, n_out));
+    if run.is_ok() {
+        *state = stepper.state_at(position, grid.time(position.step));
+    }
+    *levels = std::mem::take(&mut stepper.levels);
+    run
 }
 
 #[cfg(test)]

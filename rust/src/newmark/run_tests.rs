@@ -1,0 +1,418 @@
+//! The integrator object: a run advanced in chunks is one call bit for bit for every model;
+//! the combinations no kernel has are refused at construction; a failed call leaves the state;
+//! and one closed form (the constant-stiffness oscillator) as a check of the dispatch itself.
+
+use super::*;
+use crate::newmark::Scheme;
+
+const TE: f64 = 60.0 / (22.0 * 550.0);
+const M_E: f64 = 0.10745;
+const F: f64 = 967.0;
+const J1: f64 = 5.7403e-5;
+const J2: f64 = 9.1845e-4;
+const R1: f64 = 0.020673;
+const R2: f64 = 0.041346;
+
+fn mu() -> f64 {
+    2.0 * 0.05 * (M_E / 4.98e7f64).sqrt()
+}
+
+fn cracked() -> RectangularMesh {
+    let mut pinion = vec![1.0; 22];
+    pinion[3] = 0.6;
+    RectangularMesh::new(6e7, 3e7, 1.66, TE, pinion, vec![1.0; 44]).unwrap()
+}
+
+/// A tabulated mesh whose tooth-pair stiffness arches over the contact, with a weak pinion class.
+fn tabulated() -> TabulatedMesh {
+    let samples = 33;
+    let arch = |scale: f64| -> Vec<f64> {
+        (0..samples)
+            .map(|i| {
+                let x = i as f64 / (samples - 1) as f64;
+                scale * 3e7 * (1.0 + 0.3 * (std::f64::consts::PI * x).sin())
+            })
+            .collect()
+    };
+    let curves = [arch(1.0), arch(0.7)].concat();
+    let mut pinion = vec![0; 22];
+    pinion[5] = 1;
+    TabulatedMesh::new(1.66, TE, samples, curves, pinion, vec![0; 44]).unwrap()
+}
+
+fn stiffnesses() -> Vec<(&'static str, Stiffness)> {
+    vec![
+        ("rectangular", Stiffness::Rectangular(cracked())),
+        ("constant", Stiffness::Constant(4.98e7)),
+        (
+            "fourier",
+            Stiffness::Fourier(FourierMesh::new(6e7, 3e7, 1.66, TE, 20).unwrap()),
+        ),
+        ("tabulated", Stiffness::Tabulated(tabulated())),
+    ]
+}
+
+fn elastic() -> System {
+    System::Elastic {
+        mass: M_E,
+        damping: Damping::new(1.0, mu()).unwrap(),
+    }
+}
+
+fn torsional() -> System {
+    System::Ndof {
+        n: 2,
+        mass: vec![J1, 0.0, 0.0, J2],
+        damping: vec![0.0; 4],
+        stiffness: vec![0.0; 4],
+        mesh: Some((vec![R1, R2], Damping::new(0.0, mu()).unwrap())),
+    }
+}
+
+/// The torque on the pinion, fluctuating, at every output sample (N m), and its balance on the
+/// wheel for N DOF.
+fn sampled_load(samples: usize, dof: usize, fs: f64) -> Vec<f64> {
+    let mut values = Vec::with_capacity(samples * dof);
+    for i in 0..samples {
+        let t = i as f64 / fs;
+        let f = F * (1.0 + 0.2 * (2.0 * std::f64::consts::PI * 130.0 * t).sin());
+        if dof == 1 {
+            values.push(f);
+        } else {
+            values.extend([f * R1, f * R2]);
+        }
+    }
+    values
+}
+
+fn start(dof: usize) -> Start {
+    let q0 = F / 6e7;
+    if dof == 1 {
+        Start {
+            step: 0,
+            u: vec![q0],
+            v: vec![0.0],
+            a: None,
+        }
+    } else {
+        let m_e = J1 * J2 / (J1 * R2 * R2 + J2 * R1 * R1);
+        Start {
+            step: 0,
+            u: vec![q0 * m_e * R1 / J1, q0 * m_e * R2 / J2],
+            v: vec![0.0; 2],
+            a: None,
+        }
+    }
+}
+
+/// u, v, a, k of `n_out` samples from a fresh integrator, advanced in calls of `chunks` samples
+/// (cycled), and its end state.
+fn run(make: &dyn Fn() -> Integrator, load: Option<&[f64]>, n_out: usize, chunks: &[usize]) -> ([Vec<f64>; 4], Start) {
+    let mut integrator = make();
+    let dof = integrator.dof();
+    let [mut u, mut v, mut a] = [0; 3].map(|_| vec![0.0; n_out * dof]);
+    let mut k = vec![0.0; n_out];
+    let mut done = 0;
+    for &len in chunks.iter().cycle() {
+        if done == n_out {
+            break;
+        }
+        let len = len.min(n_out - done);
+        let rows = done * dof..(done + len) * dof;
+        let out = Output {
+            u: &mut u[rows.clone()],
+            v: &mut v[rows.clone()],
+            a: &mut a[rows],
+            k: &mut k[done..done + len],
+        };
+        // The window of the load the call covers, with one sample of margin after it.
+        let window = load.map(|values| SampledLoad {
+            values: &values[done * dof..((done + len + 2) * dof).min(values.len())],
+            first: done as u64,
+        });
+        integrator.advance(len, out, window).unwrap();
+        done += len;
+    }
+    ([u, v, a, k], integrator.state())
+}
+
+fn bits(x: &[f64]) -> Vec<u64> {
+    x.iter().map(|x| x.to_bits()).collect()
+}
+
+#[test]
+fn a_run_in_chunks_is_one_call_bit_for_bit_for_every_model() {
+    let (fs, substeps, n_out) = (20_000.0, 7, 600);
+    let grid = Grid::new(fs, substeps).unwrap();
+    let methods = [Method::Newmark(Scheme::default()), Method::Exact];
+    let mut runs = 0;
+    for (system_name, system) in [("elastic", elastic()), ("torsional", torsional())] {
+        let dof = if system_name == "elastic" { 1 } else { 2 };
+        let constant = if dof == 1 { vec![F] } else { vec![F * R1, F * R2] };
+        let samples = sampled_load(n_out + 2, dof, fs);
+        for (stiffness_name, stiffness) in stiffnesses() {
+            for method in methods {
+                for sampled in [false, true] {
+                    let load = if sampled {
+                        Load::Sampled { interval: 1.0 / fs }
+                    } else {
+                        Load::Constant(constant.clone())
+                    };
+                    let make = || {
+                        Integrator::new(
+                            stiffness.clone(),
+                            system.clone(),
+                            grid,
+                            method,
+                            1,
+                            load.clone(),
+                            start(dof),
+                        )
+                    };
+                    if make().is_err() {
+                        continue; // a combination without a kernel (tested below)
+                    }
+                    let make = || make().unwrap();
+                    let window = sampled.then_some(samples.as_slice());
+                    let (whole, whole_end) = run(&make, window, n_out, &[n_out]);
+                    let label = format!("{system_name}, {stiffness_name}, {method:?}, sampled {sampled}");
+                    assert!(
+                        whole[0].iter().all(|x| x.is_finite() && x.abs() < 1.0),
+                        "{label}: a diverged run"
+                    );
+                    for chunks in [&[64][..], &[1, 13, 100, 2], &[599, 1]] {
+                        let (chunked, chunked_end) = run(&make, window, n_out, chunks);
+                        for (name, (x, y)) in ["u", "v", "a", "k"].iter().zip(whole.iter().zip(&chunked)) {
+                            assert_eq!(bits(x), bits(y), "{label}, chunks {chunks:?}: {name}");
+                        }
+                        assert_eq!(whole_end, chunked_end, "{label}, chunks {chunks:?}: end state");
+                    }
+                    runs += 1;
+                }
+            }
+        }
+    }
+    // Elastic: 3 piecewise stiffnesses... (rectangular, constant: both methods; Fourier,
+    // tabulated: Newmark) x 2 loads; torsional: rectangular, constant x 2 methods, tabulated.
+    assert_eq!(runs, 2 * (2 + 2 + 1 + 1) + 2 * (2 + 2 + 1));
+}
+
+#[test]
+fn combinations_without_a_kernel_are_refused_at_construction() {
+    let grid = Grid::new(20_000.0, 4).unwrap();
+    let newmark = Method::Newmark(Scheme::default());
+    let fourier = || Stiffness::Fourier(FourierMesh::new(6e7, 3e7, 1.66, TE, 20).unwrap());
+    let one = || Load::Constant(vec![F]);
+    let two = || Load::Constant(vec![F * R1, F * R2]);
+    let refused = |stiffness, system, method, threads, load, start| match Integrator::new(
+        stiffness, system, grid, method, threads, load, start,
+    ) {
+        Err(GearError::InvalidArgument { name, .. }) => name,
+        Err(other) => panic!("{other}"),
+        Ok(_) => "accepted".into(),
+    };
+    let cases = [
+        (
+            refused(fourier(), elastic(), Method::Exact, 1, one(), start(1)),
+            "method",
+        ),
+        (
+            refused(
+                Stiffness::Tabulated(tabulated()),
+                elastic(),
+                Method::Exact,
+                1,
+                one(),
+                start(1),
+            ),
+            "method",
+        ),
+        (
+            refused(fourier(), torsional(), newmark, 1, two(), start(2)),
+            "stiffness",
+        ),
+        (refused(fourier(), elastic(), newmark, 2, one(), start(1)), "threads"),
+        (
+            refused(
+                Stiffness::Rectangular(cracked()),
+                torsional(),
+                newmark,
+                2,
+                two(),
+                start(2),
+            ),
+            "threads",
+        ),
+        (
+            refused(
+                Stiffness::Rectangular(cracked()),
+                elastic(),
+                newmark,
+                0,
+                one(),
+                start(1),
+            ),
+            "threads",
+        ),
+        (
+            refused(
+                Stiffness::Rectangular(cracked()),
+                elastic(),
+                newmark,
+                1,
+                two(),
+                start(1),
+            ),
+            "force",
+        ),
+        (
+            refused(
+                Stiffness::Rectangular(cracked()),
+                torsional(),
+                newmark,
+                1,
+                two(),
+                start(1),
+            ),
+            "u",
+        ),
+        (
+            refused(
+                Stiffness::Tabulated(tabulated()),
+                System::Ndof {
+                    n: 2,
+                    mass: vec![J1, 0.0, 0.0, J2],
+                    damping: vec![0.0; 4],
+                    stiffness: vec![0.0; 4],
+                    mesh: None,
+                },
+                newmark,
+                1,
+                two(),
+                start(2),
+            ),
+            "mesh_direction",
+        ),
+        (
+            refused(
+                Stiffness::Rectangular(cracked()),
+                elastic(),
+                newmark,
+                1,
+                one(),
+                Start { step: 3, ..start(1) },
+            ),
+            "state",
+        ),
+        (
+            refused(
+                Stiffness::Rectangular(cracked()),
+                elastic(),
+                newmark,
+                2,
+                one(),
+                start(1),
+            ),
+            "accepted",
+        ),
+    ];
+    for (i, (got, want)) in cases.iter().enumerate() {
+        assert_eq!(got, want, "case {i}");
+    }
+}
+
+#[test]
+fn a_failed_call_leaves_the_state_and_the_run_goes_on_as_one_call() {
+    let (fs, n_out) = (20_000.0, 200);
+    let grid = Grid::new(fs, 5).unwrap();
+    let samples = sampled_load(n_out + 2, 2, fs);
+    let make = || {
+        Integrator::new(
+            Stiffness::Rectangular(cracked()),
+            torsional(),
+            grid,
+            Method::Newmark(Scheme::default()),
+            1,
+            Load::Sampled { interval: 1.0 / fs },
+            start(2),
+        )
+        .unwrap()
+    };
+    let (whole, _) = run(&make, Some(&samples), n_out, &[n_out]);
+    let mut integrator = make();
+    let mut u = vec![0.0; 2 * n_out];
+    // A load window that ends too early, then none at all: refused, nothing advanced.
+    let short = SampledLoad {
+        values: &samples[..20],
+        first: 0,
+    };
+    let before = integrator.state();
+    assert!(
+        before.a.is_none(),
+        "the acceleration is not known before the first load"
+    );
+    for load in [Some(short), None] {
+        let out = Output {
+            u: &mut u,
+            ..Default::default()
+        };
+        assert!(integrator.advance(n_out, out, load).is_err());
+        assert_eq!(integrator.state(), before);
+    }
+    let out = Output {
+        u: &mut u,
+        ..Default::default()
+    };
+    let all = SampledLoad {
+        values: &samples,
+        first: 0,
+    };
+    integrator.advance(n_out, out, Some(all)).unwrap();
+    assert_eq!(bits(&u), bits(&whole[0]));
+    assert_eq!(integrator.state().step, n_out as u64 * 5);
+}
+
+/// The exact step under a constant stiffness is the closed-form oscillator around F / k:
+/// `u(t) = F/k + e^{-s t} (x0 cos(wd t) + s x0 / wd sin(wd t))` from rest at `F/k + x0`.
+#[test]
+fn the_exact_constant_stiffness_run_is_the_damped_oscillator() {
+    let (k, c, fs) = (4.98e7, 20.0, 50_000.0);
+    let grid = Grid::new(fs, 1).unwrap();
+    let x0 = 1e-6;
+    let mut integrator = Integrator::new(
+        Stiffness::Constant(k),
+        System::Elastic {
+            mass: M_E,
+            damping: Damping::new(c, 0.0).unwrap(),
+        },
+        grid,
+        Method::Exact,
+        1,
+        Load::Constant(vec![F]),
+        Start {
+            step: 0,
+            u: vec![F / k + x0],
+            v: vec![0.0],
+            a: None,
+        },
+    )
+    .unwrap();
+    let n_out = 500;
+    let mut u = vec![0.0; n_out];
+    for chunk in u.chunks_mut(64) {
+        let len = chunk.len();
+        let out = Output {
+            u: chunk,
+            ..Default::default()
+        };
+        integrator.advance(len, out, None).unwrap();
+    }
+    let w = (k / M_E).sqrt();
+    let s = c / (2.0 * M_E);
+    let wd = (w * w - s * s).sqrt();
+    for (i, ui) in u.iter().enumerate() {
+        let t = i as f64 / fs;
+        let reference = F / k + (-s * t).exp() * (x0 * (wd * t).cos() + s * x0 / wd * (wd * t).sin());
+        assert!((ui - reference).abs() < 1e-9 * x0, "sample {i}: {ui} vs {reference}");
+    }
+}
