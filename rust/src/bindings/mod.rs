@@ -5,7 +5,7 @@
 //! `GearError` becomes one Python exception per kind (see [`to_py_err`]).
 
 mod dynamics;
-mod fresh_output;
+mod integrator;
 mod output_memory;
 mod smooth;
 mod spectral;
@@ -47,13 +47,13 @@ pub(crate) fn detached<T: Send>(py: Python<'_>, work: impl FnOnce() -> Result<T,
 #[pymodule]
 mod _gearcore {
     #[pymodule_export]
-    use super::dynamics::{integrate_ndof, integrate_sdof, periodic_state, FourierMesh, RectangularMesh};
+    use super::dynamics::{periodic_state, FourierMesh, RectangularMesh};
     #[pymodule_export]
-    use super::fresh_output::populate;
+    use super::integrator::Integrator;
     #[pymodule_export]
     use super::output_memory::empty;
     #[pymodule_export]
-    use super::smooth::{integrate_ndof_smooth, integrate_sdof_smooth, TabulatedMesh};
+    use super::smooth::TabulatedMesh;
     #[pymodule_export]
     use super::spectral::{
         cepstral_edit, complex_cepstrum, inverse_complex_cepstrum, lifter, periodogram, power_cepstrum, real_cepstrum,

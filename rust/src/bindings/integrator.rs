@@ -1,0 +1,304 @@
+//! The binding of `newmark::run::Integrator`: a run's integrator, built once, advanced call
+//! by call with the GIL released.
+
+use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArray2, PyReadwriteArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+
+use super::dynamics::{parse_method, StiffnessArg};
+use super::output_memory::output_array;
+use super::{detached, to_py_err};
+use crate::error::GearError;
+use crate::newmark::run::{self, Load, SampledLoad, Start, Stiffness, System};
+use crate::newmark::sdof::Damping;
+use crate::newmark::{Grid, Method, Scheme};
+
+/// Integrator(stiffness, mass, damping_constant, damping_proportional, fs, substeps, *, c=None,
+///            k=None, mesh_direction=None, method="newmark", gamma=0.5, beta=0.25, threads=1,
+///            force=None, force_interval=None, step=0, u=None, v=None, a=None)
+///
+/// The integrator of one run of `m q'' + c(k) q' + k(t) q = F(t)` (`mass` a float: the
+/// elastic mode) or of `M u'' + (C0 + c(k) d d^T) u' + (K0 + k(t) d d^T) u = f(t)` (`mass` the
+/// (n, n) matrix M; `c`, `k` the (n, n) C0, K0, zero when None; `mesh_direction` d, or None
+/// for no mesh term), with c(k) = damping_constant + damping_proportional k. `stiffness` is a
+/// RectangularMesh, FourierMesh, TabulatedMesh or a float (N/m). The grid has `substeps`
+/// internal steps per output sample at `fs` Hz; `method` is "newmark" (gamma, beta) or "exact"
+/// (piecewise-constant stiffnesses only). The load is `force`, one value per DOF at all
+/// times, or, with `force_interval` (s), samples given to each `advance`. The run starts at
+/// internal step `step` (on an output sample) in state u, v (floats, or n values; zero when
+/// None) and, for a smooth stiffness, the carried acceleration a (None: the equation of
+/// motion's). `threads` > 1 (elastic, piecewise-constant only) runs recorded calls on
+/// overlapped blocks, equal to one thread to 1e-12 of the response. It owns the mesh, the maps
+/// of the stiffness levels met and the state: advancing in chunks is one call bit for bit.
+#[pyclass(module = "gearcore._gearcore")]
+pub struct Integrator {
+    inner: run::Integrator,
+    elastic: bool,
+}
+
+/// A float, a sequence of floats, or None (zeros), as `dof` values.
+fn values(name: &str, obj: Option<&Bound<'_, PyAny>>, dof: usize) -> PyResult<Option<Vec<f64>>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(None);
+    };
+    if let Ok(x) = obj.extract::<f64>() {
+        return Ok(Some(vec![x; dof]));
+    }
+    obj.extract::<Vec<f64>>()
+        .map(Some)
+        .map_err(|_| PyTypeError::new_err(format!("{name}: expected a float or a sequence of {dof} floats")))
+}
+
+fn matrix(name: &str, obj: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult<Vec<f64>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(vec![0.0; n * n]);
+    };
+    let array: PyReadonlyArray2<f64> = obj
+        .extract()
+        .map_err(|_| PyTypeError::new_err(format!("{name}: expected a 2-D float64 array")))?;
+    if array.shape() != [n, n] {
+        return Err(to_py_err(GearError::invalid(
+            name,
+            format!("a square {n} x {n} matrix, got {:?}", array.shape()),
+        )));
+    }
+    Ok(array
+        .to_vec()
+        .map_err(|_| to_py_err(GearError::invalid(name, "a C-contiguous array")))?)
+}
+
+#[pymethods]
+impl Integrator {
+    #[new]
+    #[pyo3(signature = (stiffness, mass, damping_constant, damping_proportional, fs, substeps, *, c=None, k=None, mesh_direction=None, method="newmark", gamma=0.5, beta=0.25, threads=1, force=None, force_interval=None, step=0, u=None, v=None, a=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        stiffness: &Bound<'_, PyAny>,
+        mass: &Bound<'_, PyAny>,
+        damping_constant: f64,
+        damping_proportional: f64,
+        fs: f64,
+        substeps: u64,
+        c: Option<&Bound<'_, PyAny>>,
+        k: Option<&Bound<'_, PyAny>>,
+        mesh_direction: Option<&Bound<'_, PyAny>>,
+        method: &str,
+        gamma: f64,
+        beta: f64,
+        threads: usize,
+        force: Option<&Bound<'_, PyAny>>,
+        force_interval: Option<f64>,
+        step: u64,
+        u: Option<&Bound<'_, PyAny>>,
+        v: Option<&Bound<'_, PyAny>>,
+        a: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let stiffness = match StiffnessArg::extract(stiffness)? {
+            StiffnessArg::Rectangular(mesh) => Stiffness::Rectangular(mesh),
+            StiffnessArg::Fourier(mesh) => Stiffness::Fourier(mesh),
+            StiffnessArg::Tabulated(mesh) => Stiffness::Tabulated(mesh),
+            StiffnessArg::Constant(k) => Stiffness::Constant(k),
+        };
+        let damping = Damping::new(damping_constant, damping_proportional).map_err(to_py_err)?;
+        let (system, dof) = if let Ok(m) = mass.extract::<f64>() {
+            (System::Elastic { mass: m, damping }, 1)
+        } else {
+            let m: PyReadonlyArray2<f64> = mass
+                .extract()
+                .map_err(|_| PyTypeError::new_err("mass: expected a float (one DOF) or a 2-D float64 array"))?;
+            let n = m.shape()[0];
+            let system = System::Ndof {
+                n,
+                mass: matrix("m", Some(mass), n)?,
+                damping: matrix("c", c, n)?,
+                stiffness: matrix("k", k, n)?,
+                mesh: values("mesh_direction", mesh_direction, n)?.map(|d| (d, damping)),
+            };
+            (system, n)
+        };
+        let load = match (values("force", force, dof)?, force_interval) {
+            (Some(values), None) => Load::Constant(values),
+            (None, Some(interval)) => Load::Sampled { interval },
+            _ => {
+                return Err(to_py_err(GearError::invalid(
+                    "force",
+                    "a constant load (one value per DOF) or a force_interval for sampled loads, not both",
+                )))
+            }
+        };
+        let start = Start {
+            step,
+            u: values("u", u, dof)?.unwrap_or_else(|| vec![0.0; dof]),
+            v: values("v", v, dof)?.unwrap_or_else(|| vec![0.0; dof]),
+            a: values("a", a, dof)?,
+        };
+        let exact = parse_method(method)?;
+        let elastic = matches!(system, System::Elastic { .. });
+        let inner = detached(py, move || {
+            let method = if exact {
+                Method::Exact
+            } else {
+                Method::Newmark(Scheme::new(gamma, beta)?)
+            };
+            let grid = Grid::new(fs, substeps)?;
+            run::Integrator::new(stiffness, system, grid, method, threads, load, start)
+        })?;
+        Ok(Integrator { inner, elastic })
+    }
+
+    /// Degrees of freedom (1 for the elastic mode).
+    #[getter]
+    fn dof(&self) -> usize {
+        self.inner.dof()
+    }
+
+    /// The state reached: (step, u, v) for the elastic mode, (step, u, v, a) for N DOF (lists;
+    /// a None while unknown, under a sampled load before the first call).
+    #[getter]
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let Start { step, u, v, a } = self.inner.state();
+        if self.elastic {
+            (step, u[0], v[0]).into_pyobject(py).map(|t| t.into_any())
+        } else {
+            (step, u, v, a).into_pyobject(py).map(|t| t.into_any())
+        }
+    }
+
+    /// advance(n, out=None, record=True, record_stiffness=True, force=None, force_first=0)
+    ///
+    /// Integrate over the next `n` output samples and return (u, v, a, k) at the samples from
+    /// the state at the call's start on (the state then stands at the sample after the last),
+    /// or None when `record` is false. u, v, a are arrays of n values (elastic) or (n, dof);
+    /// k has n values, none when `record_stiffness` is false. `out`, four such arrays
+    /// (aligned, C-contiguous, writeable, distinct), is written instead of new ones and
+    /// returned. `force`, under a sampled load, holds the samples of the call's interval
+    /// (n values or (n, dof) rows) starting with sample index `force_first`.
+    #[pyo3(signature = (n, out=None, record=true, record_stiffness=true, force=None, force_first=0))]
+    #[allow(clippy::too_many_arguments)]
+    fn advance<'py>(
+        mut slf: PyRefMut<'py, Self>,
+        py: Python<'py>,
+        n: usize,
+        out: Option<[Bound<'py, PyArrayDyn<f64>>; 4]>,
+        record: bool,
+        record_stiffness: bool,
+        force: Option<Bound<'py, PyArrayDyn<f64>>>,
+        force_first: u64,
+    ) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let (elastic, dof) = (slf.elastic, slf.inner.dof());
+        // Copied: Python may write to its array while the GIL is released.
+        let window = match &force {
+            Some(force) => Some(force.readonly().as_slice()?.to_vec()),
+            None => None,
+        };
+        let mut arrays = match out {
+            Some(out) => OutArrays::given(out, n, elastic, dof, record, record_stiffness)?,
+            None => OutArrays::new(py, n, elastic, dof, record, record_stiffness)?,
+        };
+        let [uo, vo, ao, ko] = arrays.slices();
+        let inner = &mut slf.inner;
+        detached(py, move || {
+            let output = run::Output {
+                u: uo,
+                v: vo,
+                a: ao,
+                k: ko,
+            };
+            let load = window.as_deref().map(|values| SampledLoad {
+                values,
+                first: force_first,
+            });
+            inner.advance(n, output, load)
+        })?;
+        if !record {
+            return Ok(None);
+        }
+        let [uo, vo, ao, ko] = arrays.into_arrays();
+        Ok(Some((uo, vo, ao, ko).into_pyobject(py)?.into_any()))
+    }
+}
+
+/// The four output arrays (u, v, a, k) of a call: new ones (uninitialised, every value written
+/// by the kernel), or the caller's, checked and borrowed for the call (rust-numpy then refuses
+/// any other use of their memory from Rust meanwhile: one array passed twice, another call).
+struct OutArrays<'py> {
+    arrays: [Bound<'py, PyArrayDyn<f64>>; 4],
+    borrowed: Option<[PyReadwriteArrayDyn<'py, f64>; 4]>,
+}
+
+/// The shapes of u, v, a and k for `n` samples.
+fn shapes(n: usize, elastic: bool, dof: usize, record: bool, record_stiffness: bool) -> [Vec<usize>; 4] {
+    let rows = if record { n } else { 0 };
+    let state = if elastic { vec![rows] } else { vec![rows, dof] };
+    let k = vec![if record && record_stiffness { rows } else { 0 }];
+    [state.clone(), state.clone(), state, k]
+}
+
+impl<'py> OutArrays<'py> {
+    fn new(
+        py: Python<'py>,
+        n: usize,
+        elastic: bool,
+        dof: usize,
+        record: bool,
+        record_stiffness: bool,
+    ) -> PyResult<Self> {
+        let [u, v, a, k] = shapes(n, elastic, dof, record, record_stiffness);
+        let arrays = [
+            output_array(py, u.as_slice())?,
+            output_array(py, v.as_slice())?,
+            output_array(py, a.as_slice())?,
+            output_array(py, k.as_slice())?,
+        ];
+        Ok(OutArrays { arrays, borrowed: None })
+    }
+
+    fn given(
+        out: [Bound<'py, PyArrayDyn<f64>>; 4],
+        n: usize,
+        elastic: bool,
+        dof: usize,
+        record: bool,
+        record_stiffness: bool,
+    ) -> PyResult<Self> {
+        let wanted = shapes(n, elastic, dof, record, record_stiffness);
+        let mut borrowed = Vec::with_capacity(4);
+        for ((array, name), want) in out.iter().zip(["u", "v", "a", "k"]).zip(&wanted) {
+            let shaped = array.shape() == want.as_slice() && array.is_aligned() && array.is_c_contiguous();
+            let borrow = if shaped { array.try_readwrite().ok() } else { None };
+            let Some(borrow) = borrow else {
+                return Err(to_py_err(GearError::invalid(
+                    "out",
+                    format!(
+                        "for {name} an aligned contiguous float64 array of shape {want:?}, writeable and not \
+                         passed twice, got shape {:?}",
+                        array.shape()
+                    ),
+                )));
+            };
+            borrowed.push(borrow);
+        }
+        let Ok(borrowed) = <[PyReadwriteArrayDyn<'py, f64>; 4]>::try_from(borrowed) else {
+            return Err(to_py_err(GearError::Solver("internal error: four out arrays".into())));
+        };
+        Ok(OutArrays {
+            arrays: out,
+            borrowed: Some(borrowed),
+        })
+    }
+
+    /// The arrays' memory (u, v, a, k), for the kernel to write.
+    fn slices(&mut self) -> [&mut [f64]; 4] {
+        if let Some(borrowed) = &mut self.borrowed {
+            return borrowed.each_mut().map(|b| b.as_slice_mut().unwrap_or(&mut []));
+        }
+        // SAFETY: the arrays were created by `new` and reach Python only through `into_arrays`,
+        // which consumes self; borrowing self mutably keeps these the only slices of them.
+        unsafe { self.arrays.each_ref().map(|a| a.as_slice_mut().unwrap_or(&mut [])) }
+    }
+
+    fn into_arrays(self) -> [Bound<'py, PyArrayDyn<f64>>; 4] {
+        self.arrays
+    }
+}
