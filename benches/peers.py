@@ -156,9 +156,9 @@ def gearcore_sdof_runner(n, fs, defects=(), threads=1, method="newmark", substep
     force = np.array([F])
 
     def run():
-        u, v, a, _, _ = gearcore._gearcore.integrate_sdof(
-            timeline, M_E, 0.0, MU, force, None, fs, substeps, n, u=u0, record_stiffness=False, threads=threads,
-            method=method)
+        integrator = gearcore._gearcore.Integrator(timeline, M_E, 0.0, MU, fs, substeps, force=force, u=u0,
+                                                   threads=threads, method=method)
+        u, v, a, _ = integrator.advance(n, record_stiffness=False)
         return u, v, a
     return run
 
@@ -181,8 +181,9 @@ def gearcore_torsional_runner(n, fs):
     load, start = np.array([[TORQUE, TORQUE * r2 / r1]]), theta0.tolist()
 
     def run():
-        u, v, a, _, _ = gearcore._gearcore.integrate_ndof(
-            timeline, mass, zeros, zeros, direction, 0.0, MU, load, None, fs, 1, n, u=start, record_stiffness=False)
+        integrator = gearcore._gearcore.Integrator(timeline, mass, 0.0, MU, fs, 1, c=zeros, k=zeros,
+                                                   mesh_direction=direction, force=load[0], u=start)
+        u, v, a, _ = integrator.advance(n, record_stiffness=False)
         return u, v, a
     return run
 

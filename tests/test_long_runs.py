@@ -77,9 +77,9 @@ def test_chunked_run_equals_one_run_bit_for_bit(case, chunk_samples):
 
 
 @pytest.mark.parametrize("stiffness", ["fourier", "potential energy"])
-def test_smooth_stiffness_runs_chunked_equal_one_run_to_rounding(stiffness):
-    # The one-DOF smooth kernels carry no acceleration between calls: each call restarts from
-    # the acceleration of equilibrium, equal to the carried one to rounding.
+def test_smooth_stiffness_runs_chunked_equal_one_run_bit_for_bit(stiffness):
+    # The one-DOF smooth steppers carry their acceleration; the run's integrator keeps it from
+    # one call to the next (taken again from equilibrium, it would equal it to rounding only).
     if stiffness == "fourier":
         kwargs = dict(stiffness=gearcore.FourierStiffness(harmonics=5), fs=5000.0, duration=0.05)
     else:
@@ -87,8 +87,7 @@ def test_smooth_stiffness_runs_chunked_equal_one_run_to_rounding(stiffness):
     whole = gearcore.simulate(**kwargs)
     _, many = concatenated(gearcore.simulate_chunks(**kwargs, chunk_samples=1), QUANTITIES)
     for name in QUANTITIES:
-        reference = getattr(whole, name)
-        assert np.allclose(many[name], reference, rtol=0, atol=1e-13 * np.abs(reference).max()), name
+        assert np.array_equal(many[name], getattr(whole, name)), name
 
 
 def test_chunks_carry_the_run_parameters_and_their_times():

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -21,13 +20,13 @@ import gearcore
 from gearcore import _gearcore
 timeline = gearcore.RectangularStiffness().timeline(gearcore.GearPair(), 550.0)
 force = np.array([967.0])
-_gearcore.integrate_sdof(timeline, 0.10745, 0.0, 4.6e-6, force, None, 1e3, 1, 10)  # warm up
+_gearcore.Integrator(timeline, 0.10745, 0.0, 4.6e-6, 1e3, 1, force=force).advance(10)  # warm up
 def peak():
     with open("/proc/self/status") as status:
         return int(re.search(r"VmHWM:\\s+(\\d+) kB", status.read()).group(1)) * 1024
 before = peak()
-out = _gearcore.integrate_sdof(timeline, 0.10745, 0.0, 4.6e-6, force, None, {fs}, {substeps}, {n_out},
-                               u=967.0 / 6e7, record_stiffness=False)
+run = _gearcore.Integrator(timeline, 0.10745, 0.0, 4.6e-6, {fs}, {substeps}, force=force, u=967.0 / 6e7)
+out = run.advance({n_out}, record_stiffness=False)
 after = peak()
 returned = sum(a.nbytes for a in out[:4])
 print(after - before, returned)
@@ -94,20 +93,3 @@ def test_two_threads_agree_with_one_to_1e_12_and_bad_thread_counts_are_named():
         gearcore.simulate(duration=0.01, threads=0)
     with pytest.raises(ValueError, match="threads"):
         gearcore.simulate(duration=0.01, model="torsional", threads=2)
-
-
-@linux_only
-def test_populating_pages_ahead_changes_no_value_even_of_freed_arrays():
-    """_gearcore.populate faults pages in on a thread of its own (simulate's record): it must
-    leave every value as it is, and may outlive its arrays."""
-    from gearcore import _gearcore
-    expected = [np.arange(1_000_000, dtype=float) * (i + 1) for i in range(3)]
-    arrays = [e.copy() for e in expected]  # 24 MB: above the 8 MB from which it populates
-    _gearcore.populate(arrays, 1)
-    doomed = [_gearcore.empty(1_000_000) for _ in range(3)]
-    _gearcore.populate(doomed, 1)
-    del doomed  # freed while their pages may still be populated
-    later = [e.copy() for e in expected]
-    time.sleep(0.2)
-    for e, a, b in zip(expected, arrays, later):
-        assert np.array_equal(a, e) and np.array_equal(b, e)

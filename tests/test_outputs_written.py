@@ -116,27 +116,57 @@ def test_large_two_dimensional_outputs_are_in_c_order():
 
 
 def test_the_integrators_out_arrays_are_written_returned_and_checked():
-    """simulate's record is written through integrate_sdof's `out` (its chunk's rows)."""
+    """simulate's record is written through Integrator.advance's `out` (its chunk's rows)."""
     from gearcore import _gearcore
     timeline = gearcore.RectangularStiffness().timeline(gearcore.GearPair(), 550.0)
-    args = (timeline, 0.10745, 0.0, 4.6e-6, np.array([967.0]), None, 20_000.0, 5, 100)
-    fresh = _gearcore.integrate_sdof(*args, u=967.0 / 6e7)
+
+    def advance(**kw):
+        run = _gearcore.Integrator(timeline, 0.10745, 0.0, 4.6e-6, 20_000.0, 5, force=np.array([967.0]), u=967.0 / 6e7)
+        return run.advance(100, **kw), run.state
+
+    fresh, fresh_end = advance()
     record = np.full((4, 300), np.nan)
     out = tuple(record[:, 100:200])
-    given = _gearcore.integrate_sdof(*args, u=967.0 / 6e7, out=out)
-    for written, array, expected in zip(given[:4], out, fresh[:4]):
+    given, given_end = advance(out=out)
+    for written, array, expected in zip(given, out, fresh):
         assert written is array and np.array_equal(written, expected)
-    assert given[4] == fresh[4]
+    assert given_end == fresh_end
     assert np.isnan(record[:, :100]).all() and np.isnan(record[:, 200:]).all()
     read_only = np.empty(100)
     read_only.flags.writeable = False
     unaligned = np.frombuffer(bytearray(801), np.float64, 100, offset=1)
-    for bad in (np.empty(99), np.empty(200)[::2], read_only, unaligned):
-        with pytest.raises(ValueError, match="out: expected for u an aligned contiguous float64 array of 100"):
-            _gearcore.integrate_sdof(*args, out=(bad,) + out[1:])
+    for bad in (np.empty(99), np.empty(200)[::2], read_only, unaligned, np.empty((100, 1))):
+        with pytest.raises(ValueError, match=r"out: expected for u an aligned contiguous float64 array of shape \[100\]"):
+            advance(out=(bad,) + out[1:])
     with pytest.raises(TypeError):
-        _gearcore.integrate_sdof(*args, out=(np.empty(100, dtype=np.float32),) + out[1:])
+        advance(out=(np.empty(100, dtype=np.float32),) + out[1:])
     overlapping = np.empty(150)
     for twice in ((out[0], out[0]), (overlapping[:100], overlapping[50:])):
         with pytest.raises(ValueError, match="out: expected for v .* not passed twice"):
-            _gearcore.integrate_sdof(*args, out=twice + out[2:])
+            advance(out=twice + out[2:])
+
+
+def test_the_ndof_integrators_out_rows_are_written_and_its_state_continues_the_run():
+    """N DOF: u, v, a as (n, dof) rows of the caller's arrays; the state after two calls is the
+    one of one call, and so are the samples."""
+    from gearcore import _gearcore
+    pair = gearcore.GearPair()
+    timeline = gearcore.RectangularStiffness().timeline(pair, 550.0)
+    m, d = np.diag([pair.inertia1, pair.inertia2]), [pair.base_radius1, pair.base_radius2]
+
+    def integrator():
+        return _gearcore.Integrator(timeline, m, 0.0, 4.6e-6, 20_000.0, 5, mesh_direction=d,
+                                    force=[20.0, 20.0 * d[1] / d[0]], u=[1e-4, 5e-5])
+
+    one = integrator()
+    whole = one.advance(100)
+    assert [x.shape for x in whole] == [(100, 2)] * 3 + [(100,)] and one.dof == 2
+    two = integrator()
+    out = tuple(np.full((100, 2), np.nan) for _ in range(3)) + (np.full(100, np.nan),)
+    for rows in (slice(0, 40), slice(40, 100)):
+        two.advance(rows.stop - rows.start, out=tuple(x[rows] for x in out))
+    for written, expected in zip(out, whole):
+        assert np.array_equal(written, expected)
+    assert two.state == one.state and two.state[0] == 500
+    with pytest.raises(ValueError, match=r"out: expected for u .* of shape \[100, 2\]"):
+        integrator().advance(100, out=(np.empty(200),) + out[1:])

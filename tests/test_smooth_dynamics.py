@@ -23,8 +23,8 @@ def _run(substeps, duration=0.01, defects=()):
     f = 20.0 / PAIR.base_radius1
     k0 = float(mesh.stiffness_at(np.zeros(1))[0])
     mu = 2 * 0.05 * math.sqrt(PAIR.equivalent_mass / MODEL.mean)
-    q, *_ = _gearcore.integrate_sdof_smooth(mesh, PAIR.equivalent_mass, 0.0, mu, np.array([f]), None, 20_000.0,
-                                             substeps, round(duration * 20_000), u=f / k0)
+    run = _gearcore.Integrator(mesh, PAIR.equivalent_mass, 0.0, mu, 20_000.0, substeps, force=np.array([f]), u=f / k0)
+    q, *_ = run.advance(round(duration * 20_000))
     return q, f / MODEL.mean
 
 

@@ -32,6 +32,17 @@ def chain():
     return m, 1e-5 * k, k, np.array([0.0, R1, R2, 0.0]), np.array([[20.0, 0.0, 0.0, 20.0 * R2 / R1]])
 
 
+def integrate(mesh, m, c, k, mesh_direction, mesh_damping_constant, mesh_damping_proportional, force, force_interval,
+              fs, substeps, n_out, step=0, u=None, v=None, a=None, gamma=0.5, beta=0.25):
+    """One call of the kernel's integrator over n_out samples: (u, v, a, k) and its end state."""
+    constant = force_interval is None
+    run = _gearcore.Integrator(mesh, m, mesh_damping_constant, mesh_damping_proportional, fs, substeps, c=c, k=k,
+                               mesh_direction=mesh_direction, force=np.ravel(force) if constant else None,
+                               force_interval=force_interval, step=step, u=u, v=v, a=a, gamma=gamma, beta=beta)
+    arrays = run.advance(n_out, force=None if constant else force)
+    return (*arrays, run.state)
+
+
 def test_flat_curves_reproduce_the_rectangular_ndof_integrator():
     """Flat pair curves make the tabulated mesh the rectangular wave (3e7 / 6e7 N/m), which the
     piecewise-constant kernel integrates with a full factor per level and an affine map per step:
@@ -41,8 +52,8 @@ def test_flat_curves_reproduce_the_rectangular_ndof_integrator():
     m, c, k, d, f = chain()
     mu = 2 * 0.05 * math.sqrt(PAIR.equivalent_mass / 4.5e7)
     args = (m, c, k, d, 0.0, mu, f, None, 20_000.0, 50, 1000)
-    smooth = _gearcore.integrate_ndof_smooth(flat, *args)
-    piecewise = _gearcore.integrate_ndof(rect, *args)
+    smooth = integrate(flat, *args)
+    piecewise = integrate(rect, *args)
     for x, y in zip(smooth[:3], piecewise[:3]):
         assert np.abs(x - y).max() < 1e-9 * np.abs(y).max()
     np.testing.assert_array_equal(smooth[3], piecewise[3])
@@ -115,9 +126,9 @@ def _args(**change):
     (dict(force=np.ones((3, 4))), "force"),
     (dict(mesh_direction=np.ones(3)), "mesh_direction"),
     (dict(m=-np.eye(4)), "m"),
-    (dict(u=[0.0] * 3), "u0"),
-    (dict(a=[0.0] * 3), "state"),
-    (dict(a=[math.nan] * 4), "state"),
+    (dict(u=[0.0] * 3), "u"),
+    (dict(a=[0.0] * 3), "a"),
+    (dict(a=[math.nan] * 4), "a"),
     (dict(step=3), "state"),
     (dict(fs=-1.0), "fs"),
     (dict(substeps=0), "substeps"),
@@ -126,13 +137,13 @@ def _args(**change):
 ])
 def test_bad_input_to_the_kernel_is_named(change, word):
     with pytest.raises(ValueError, match=word):
-        _gearcore.integrate_ndof_smooth(**_args(**change))
+        integrate(**_args(**change))
 
 
 def test_an_indefinite_shaft_is_a_solver_error():
     m, c, k, *_ = chain()
     with pytest.raises(gearcore.SolverError):
-        _gearcore.integrate_ndof_smooth(**_args(k=-1e6 * k, c=np.zeros((4, 4))))
+        integrate(**_args(k=-1e6 * k, c=np.zeros((4, 4))))
 
 
 def test_bad_simulate_arguments_are_named():
@@ -140,5 +151,5 @@ def test_bad_simulate_arguments_are_named():
                      (dict(start="periodic"), "start")):
         with pytest.raises(ValueError, match=word):
             gearcore.simulate(stiffness=MODEL, model="torsional", duration=0.01, **kw)
-    with pytest.raises(TypeError, match="mesh"):
-        _gearcore.integrate_ndof_smooth(**_args(mesh=6e7))
+    with pytest.raises(TypeError, match="stiffness"):
+        integrate(**_args(mesh="6e7"))

@@ -1,27 +1,23 @@
 """Type stubs of the Rust extension; checked against the compiled module by mypy.stubtest."""
 
-from typing import Optional, Union, final
+from typing import Any, Optional, Sequence, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
 __all__ = [
     "FourierMesh",
+    "Integrator",
     "RectangularMesh",
     "SolverError",
     "TabulatedMesh",
     "cepstral_edit",
     "complex_cepstrum",
     "empty",
-    "integrate_ndof",
-    "integrate_ndof_smooth",
-    "integrate_sdof_smooth",
-    "integrate_sdof",
     "inverse_complex_cepstrum",
     "lifter",
     "periodic_state",
     "periodogram",
-    "populate",
     "power_cepstrum",
     "real_cepstrum",
     "zoom_fft",
@@ -45,58 +41,12 @@ class FourierMesh:
     def __new__(cls, k_max: float, k_min: float, contact_ratio: float, mesh_period: float, harmonics: int) -> "FourierMesh": ...
     def stiffness_at(self, t: _F64) -> _F64: ...
 
-def integrate_sdof(
-    stiffness: Union[RectangularMesh, FourierMesh, float],
-    mass: float,
-    damping_constant: float,
-    damping_proportional: float,
-    force: _F64,
-    force_interval: Optional[float],
-    fs: float,
-    substeps: int,
-    n_out: int,
-    step: int = 0,
-    u: float = 0.0,
-    v: float = 0.0,
-    record: bool = True,
-    record_stiffness: bool = True,
-    gamma: float = 0.5,
-    beta: float = 0.25,
-    threads: int = 1,
-    force_first: int = 0,
-    method: str = "newmark",
-    out: Optional[tuple[_F64, _F64, _F64, _F64]] = None,
-) -> tuple[_F64, _F64, _F64, _F64, tuple[int, float, float]]: ...
-def integrate_ndof(
-    stiffness: Union[RectangularMesh, float],
-    m: _F64,
-    c: _F64,
-    k: _F64,
-    mesh_direction: Optional[_F64],
-    mesh_damping_constant: float,
-    mesh_damping_proportional: float,
-    force: _F64,
-    force_interval: Optional[float],
-    fs: float,
-    substeps: int,
-    n_out: int,
-    step: int = 0,
-    u: Optional[list[float]] = None,
-    v: Optional[list[float]] = None,
-    record: bool = True,
-    record_stiffness: bool = True,
-    gamma: float = 0.5,
-    beta: float = 0.25,
-    force_first: int = 0,
-    method: str = "newmark",
-) -> tuple[_F64, _F64, _F64, _F64, tuple[int, list[float], list[float], list[float]]]: ...
 
 # Spectral kernels (rust/src/bindings/spectral.rs): signals are C-contiguous (rows, n) arrays.
 _C128 = npt.NDArray[np.complex128]
 _I64 = npt.NDArray[np.int64]
 
 def empty(n: int) -> _F64: ...
-def populate(arrays: list[_F64], threads: int) -> None: ...
 def periodogram(
     x: _F64, fs: float, window: Optional[_F64], detrend: str, scaling: str, nfft: Optional[int]
 ) -> _F64: ...
@@ -137,46 +87,44 @@ class TabulatedMesh:
     def lowest_stiffness(self) -> float: ...
     def period_segments(self) -> int: ...
 
-def integrate_sdof_smooth(
-    mesh: TabulatedMesh,
-    mass: float,
-    damping_constant: float,
-    damping_proportional: float,
-    force: _F64,
-    force_interval: Optional[float],
-    fs: float,
-    substeps: int,
-    n_out: int,
-    step: int = 0,
-    u: float = 0.0,
-    v: float = 0.0,
-    record: bool = True,
-    record_stiffness: bool = True,
-    gamma: float = 0.5,
-    beta: float = 0.25,
-    force_first: int = 0,
-) -> tuple[_F64, _F64, _F64, _F64, tuple[int, float, float]]: ...
+_Values = Union[float, Sequence[float], _F64]
 
-def integrate_ndof_smooth(
-    mesh: TabulatedMesh,
-    m: _F64,
-    c: _F64,
-    k: _F64,
-    mesh_direction: _F64,
-    mesh_damping_constant: float,
-    mesh_damping_proportional: float,
-    force: _F64,
-    force_interval: Optional[float],
-    fs: float,
-    substeps: int,
-    n_out: int,
-    step: int = 0,
-    u: Optional[list[float]] = None,
-    v: Optional[list[float]] = None,
-    a: Optional[list[float]] = None,
-    record: bool = True,
-    record_stiffness: bool = True,
-    gamma: float = 0.5,
-    beta: float = 0.25,
-    force_first: int = 0,
-) -> tuple[_F64, _F64, _F64, _F64, tuple[int, list[float], list[float], list[float]]]: ...
+@final
+class Integrator:
+    """A run's integrator (rust/src/bindings/integrator.rs): built once, advanced call by call."""
+    def __new__(
+        cls,
+        stiffness: Union[RectangularMesh, FourierMesh, TabulatedMesh, float],
+        mass: Union[float, _F64],
+        damping_constant: float,
+        damping_proportional: float,
+        fs: float,
+        substeps: int,
+        *,
+        c: Optional[_F64] = None,
+        k: Optional[_F64] = None,
+        mesh_direction: Optional[_Values] = None,
+        method: str = "newmark",
+        gamma: float = 0.5,
+        beta: float = 0.25,
+        threads: int = 1,
+        force: Optional[_Values] = None,
+        force_interval: Optional[float] = None,
+        step: int = 0,
+        u: Optional[_Values] = None,
+        v: Optional[_Values] = None,
+        a: Optional[_Values] = None,
+    ) -> "Integrator": ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def state(self) -> tuple[Any, ...]: ...
+    def advance(
+        self,
+        n: int,
+        out: Optional[tuple[_F64, _F64, _F64, _F64]] = None,
+        record: bool = True,
+        record_stiffness: bool = True,
+        force: Optional[_F64] = None,
+        force_first: int = 0,
+    ) -> tuple[_F64, _F64, _F64, _F64]: ...

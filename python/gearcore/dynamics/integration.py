@@ -102,9 +102,9 @@ def _integrate(m: ArrayLike, c: ArrayLike, k: ArrayLike, f: np.ndarray, dt: floa
         _validate.memory(3 * force.size, "this integration")
         # One extra load sample lets the kernel take the step past the last one it records.
         force = np.append(force, force[-1])
-        u, v, a, _, _ = _gearcore.integrate_sdof(
-            stiffness, mass, damping, 0.0, force, dt, 1.0 / dt, 1, force.size - 1,
-            u=_validate.real("u0", u0), v=_validate.real("v0", v0), record_stiffness=False, gamma=gamma, beta=beta, method=method)
+        run = _gearcore.Integrator(stiffness, mass, damping, 0.0, 1.0 / dt, 1, method=method, gamma=gamma, beta=beta,
+                                   force_interval=dt, u=_validate.real("u0", u0), v=_validate.real("v0", v0))
+        u, v, a, _ = run.advance(force.size - 1, record_stiffness=False, force=force)
         return u, v, a
     matrices = [_validate.float_array(name, x, 2) for name, x in (("m", m), ("c", c), ("k", k))]
     n = matrices[0].shape[0]
@@ -125,7 +125,7 @@ def _integrate(m: ArrayLike, c: ArrayLike, k: ArrayLike, f: np.ndarray, dt: floa
         initial.append(values.tolist())
     force = np.concatenate([force, force[-1:]])
     m_matrix, c_matrix, k_matrix = matrices
-    u, v, a, _, _ = _gearcore.integrate_ndof(
-        0.0, m_matrix, c_matrix, k_matrix, None, 0.0, 0.0, force, dt, 1.0 / dt, 1, force.shape[0] - 1,
-        u=initial[0], v=initial[1], record_stiffness=False, gamma=gamma, beta=beta, method=method)
+    run = _gearcore.Integrator(0.0, m_matrix, 0.0, 0.0, 1.0 / dt, 1, c=c_matrix, k=k_matrix, method=method,
+                               gamma=gamma, beta=beta, force_interval=dt, u=initial[0], v=initial[1])
+    u, v, a, _ = run.advance(force.shape[0] - 1, record_stiffness=False, force=force)
     return u, v, a

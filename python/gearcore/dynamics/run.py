@@ -1,7 +1,8 @@
 """A validated simulation that the Newmark kernels advance chunk by chunk.
 
-The kernels take a start state (internal step, u, v and, for N DOF, a) and return the end
-state; a run cut into calls this way is bit for bit one run (tests/newmark.rs). A
+The kernel's integrator (``_gearcore.Integrator``), built once per run, holds the state and the
+maps of the stiffness levels met; a run advanced by it in calls is bit for bit one call
+(rust/src/newmark/run_tests.rs). A
 time-varying torque is sampled only over the window each call covers (``force_first``), so
 the memory of a run does not grow with its duration. The quantities derived from the kernel's
 output (q, the mesh force) are elementwise, so they do not depend on where chunks end either.
@@ -71,9 +72,10 @@ def _newmark_periodic_state(mesh: "_gearcore.TabulatedMesh", mass: float, c_cons
     load, none = np.array([force]), np.array([0.0])
 
     def end_state(u: float, v: float, f: np.ndarray) -> np.ndarray:
-        *_, (_, u1, v1) = _gearcore.integrate_sdof_smooth(
-            mesh, mass, c_constant, c_proportional, f, None, steps / period, 1, steps, u=u, v=v, record=False,
-            record_stiffness=False, gamma=gamma, beta=beta)
+        run = _gearcore.Integrator(mesh, mass, c_constant, c_proportional, steps / period, 1, gamma=gamma, beta=beta,
+                                   force=f, u=u, v=v)
+        run.advance(steps, record=False)
+        _, u1, v1 = run.state
         return np.array([u1, v1])
 
     b = end_state(0.0, 0.0, load)
@@ -205,17 +207,39 @@ class ChunkedRun:
                 assert isinstance(self.timeline, _gearcore.RectangularMesh)  # Fourier refused above
                 u0, v0, _, _ = _gearcore.periodic_state(self.timeline, m_e, self.c_constant, self.c_proportional,
                                                          force)
-            self._state: tuple = (0, u0, v0)
+            self._integrator = self._new_integrator(u0, v0)
         elif model == "elastic":
-            self._state = (0, q0, 0.0)
+            self._integrator = self._new_integrator(q0, 0.0)
         else:
             j1, j2 = pair.inertia1, pair.inertia2
             assert j1 is not None and j2 is not None
             # Start on the elastic mode shape M^-1 d, so that the rigid-body mode is at rest.
             theta0 = q0 * m_e * np.array([self.r1 / j1, self.r2 / j2])
-            self._state = (0, theta0.tolist(), [0.0, 0.0], None)
-            self._mass = np.diag([j1, j2])
-            self._direction = np.array([self.r1, self.r2])
+            self._integrator = self._new_integrator(theta0.tolist(), [0.0, 0.0])
+
+    def _new_integrator(self, u0: Any, v0: Any) -> _gearcore.Integrator:
+        """The kernel's integrator of this run from state (u0, v0) at t = 0: it keeps the
+        stiffness levels' maps and the state from one :meth:`advance` to the next."""
+        common: dict[str, Any] = dict(method=self.method, gamma=self.gamma, beta=self.beta, u=u0, v=v0)
+        if self._constant_load is None:
+            common["force_interval"] = 1.0 / self.fs
+        if self.model == "elastic":
+            if self._constant_load is not None:
+                common["force"] = self._constant_load / self.r1
+            # More than one thread runs overlapped blocks: equal to one thread to 1e-12 only,
+            # so the chunking then changes the last digits too. Piecewise-constant stiffness only.
+            threads = self.threads if isinstance(self.timeline, _gearcore.RectangularMesh) else 1
+            return _gearcore.Integrator(self.timeline, self.pair.equivalent_mass, self.c_constant, self.c_proportional,
+                                        self.fs, self.substeps, threads=threads, **common)
+        j1, j2 = self.pair.inertia1, self.pair.inertia2
+        if self._constant_load is not None:
+            common["force"] = self._torsional_loads(self._constant_load)[0]
+        return _gearcore.Integrator(self.timeline, np.diag([j1, j2]), self.c_constant, self.c_proportional, self.fs,
+                                    self.substeps, mesh_direction=[self.r1, self.r2], **common)
+
+    def _torsional_loads(self, torques: np.ndarray) -> np.ndarray:
+        """Rows (T1, T2 = T1 r2 / r1) of the torsional model's load."""
+        return np.outer(torques, [1.0, self.r2 / self.r1])
 
     def _torque_window(self, start: int, stop: int) -> np.ndarray:
         """The callable torque at samples start..stop (inclusive) of the fs grid, N m."""
@@ -239,49 +263,20 @@ class ChunkedRun:
         ``record`` is false. ``into`` holds an array of ``n`` values for each of :attr:`names`
         to write them in (a record's rows for the chunk), instead of new arrays."""
         torques, interval, force_first = self._load(n)
-        common: dict[str, Any] = dict(fs=self.fs, substeps=self.substeps, gamma=self.gamma, beta=self.beta,
-                      n_out=n, record=record, force_first=force_first)
+        sampled = interval is not None
         out = None
         if record:
             out = into if into is not None else {name: np.empty(n) for name in self.names}
         if self.model == "elastic":
-            step, u, v = self._state
-            # More than one thread runs overlapped blocks: equal to one thread to 1e-12 only,
-            # so the chunking then changes the last digits too.
-            if isinstance(self.timeline, _gearcore.TabulatedMesh):
-                *values, self._state = _gearcore.integrate_sdof_smooth(
-                    self.timeline, self.pair.equivalent_mass, self.c_constant, self.c_proportional, torques / self.r1,
-                    interval, step=step, u=u, v=v, **common)
-                if out is not None:
-                    for name, value in zip(("q", "velocity", "acceleration", "stiffness"), values):
-                        if into is None:
-                            out[name] = value
-                        else:
-                            np.copyto(out[name], value)
-            else:
-                # The kernel writes the record itself.
-                kernel_out = None if out is None else (out["q"], out["velocity"], out["acceleration"], out["stiffness"])
-                *_, self._state = _gearcore.integrate_sdof(
-                    self.timeline, self.pair.equivalent_mass, self.c_constant, self.c_proportional, torques / self.r1,
-                    interval, step=step, u=u, v=v, threads=self.threads if record else 1, method=self.method,
-                    out=kernel_out, **common)
+            # The kernel writes the record itself.
+            kernel_out = None if out is None else (out["q"], out["velocity"], out["acceleration"], out["stiffness"])
+            self._integrator.advance(n, out=kernel_out, record=record, force=torques / self.r1 if sampled else None,
+                                     force_first=force_first)
         else:
-            step, u, v, a = self._state
-            zeros = np.zeros((2, 2))
-            loads = np.outer(torques, [1.0, self.r2 / self.r1])  # (T1, T2 = T1 r2 / r1)
-            if isinstance(self.timeline, _gearcore.TabulatedMesh):
-                # The smooth stepper carries its acceleration: passed back, the next call
-                # continues the run bit for bit (None at the start: that of equilibrium).
-                angles, rates, accels, k, self._state = _gearcore.integrate_ndof_smooth(
-                    self.timeline, self._mass, zeros, zeros, self._direction, self.c_constant, self.c_proportional,
-                    loads, interval, step=step, u=u, v=v, a=a, **common)
-            else:
-                assert isinstance(self.timeline, _gearcore.RectangularMesh)  # checked in __init__
-                # This kernel restarts from the acceleration of equilibrium: `a` is not needed.
-                angles, rates, accels, k, self._state = _gearcore.integrate_ndof(
-                    self.timeline, self._mass, zeros, zeros, self._direction, self.c_constant, self.c_proportional,
-                    loads, interval, step=step, u=u, v=v, method=self.method, **common)
+            loads = self._torsional_loads(torques) if sampled else None
+            arrays = self._integrator.advance(n, record=record, force=loads, force_first=force_first)
             if out is not None:
+                angles, rates, accels, k = arrays
                 # q = theta1 r1 + theta2 r2 elementwise rather than a matrix product, whose
                 # rounding may depend on the number of rows: chunked and one-shot runs must
                 # agree bit for bit.

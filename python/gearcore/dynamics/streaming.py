@@ -201,8 +201,6 @@ def run_in_memory(stream: Stream, spectrum: Optional[Welch], progress: bool) -> 
     # Memory of the extension's own for large records: kept when a record is freed, so that the
     # next run of the size writes memory already faulted in.
     arrays = {name: _gearcore.empty(n) for name in names}
-    # Fresh pages faulted in on the other core, ahead of the chunks that fill them.
-    _gearcore.populate(list(arrays.values()), stream.run.threads)
     accumulator = accumulator_for(stream, spectrum)
     filled = 0
     for chunk in stream.chunks(progress, record=arrays):

@@ -1,7 +1,7 @@
 //! The binding of `newmark::run::Integrator`: a run's integrator, built once, advanced call
 //! by call with the GIL released.
 
-use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArray2, PyReadwriteArrayDyn, PyUntypedArrayMethods};
+use numpy::{PyArrayDyn, PyArrayMethods, PyReadonlyArray2, PyReadwriteArrayDyn, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
@@ -41,11 +41,12 @@ fn values(name: &str, obj: Option<&Bound<'_, PyAny>>, dof: usize) -> PyResult<Op
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
         return Ok(None);
     };
-    if let Ok(x) = obj.extract::<f64>() {
-        return Ok(Some(vec![x; dof]));
+    // A sequence first: numpy converts a one-value array to a float, with a warning.
+    if let Ok(x) = obj.extract::<Vec<f64>>() {
+        return Ok(Some(x));
     }
-    obj.extract::<Vec<f64>>()
-        .map(Some)
+    obj.extract::<f64>()
+        .map(|x| Some(vec![x; dof]))
         .map_err(|_| PyTypeError::new_err(format!("{name}: expected a float or a sequence of {dof} floats")))
 }
 
@@ -62,9 +63,7 @@ fn matrix(name: &str, obj: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult<Vec<
             format!("a square {n} x {n} matrix, got {:?}", array.shape()),
         )));
     }
-    Ok(array
-        .to_vec()
-        .map_err(|_| to_py_err(GearError::invalid(name, "a C-contiguous array")))?)
+    Ok(array.as_array().iter().copied().collect())
 }
 
 #[pymethods]
@@ -101,7 +100,13 @@ impl Integrator {
             StiffnessArg::Constant(k) => Stiffness::Constant(k),
         };
         let damping = Damping::new(damping_constant, damping_proportional).map_err(to_py_err)?;
-        let (system, dof) = if let Ok(m) = mass.extract::<f64>() {
+        // An array, even of one value, is a matrix (numpy would convert it to a float).
+        let scalar = if mass.cast::<PyUntypedArray>().is_ok() {
+            None
+        } else {
+            mass.extract::<f64>().ok()
+        };
+        let (system, dof) = if let Some(m) = scalar {
             (System::Elastic { mass: m, damping }, 1)
         } else {
             let m: PyReadonlyArray2<f64> = mass
@@ -169,7 +174,7 @@ impl Integrator {
     ///
     /// Integrate over the next `n` output samples and return (u, v, a, k) at the samples from
     /// the state at the call's start on (the state then stands at the sample after the last),
-    /// or None when `record` is false. u, v, a are arrays of n values (elastic) or (n, dof);
+    /// none when `record` is false. u, v, a are arrays of n values (elastic) or (n, dof) rows;
     /// k has n values, none when `record_stiffness` is false. `out`, four such arrays
     /// (aligned, C-contiguous, writeable, distinct), is written instead of new ones and
     /// returned. `force`, under a sampled load, holds the samples of the call's interval
@@ -185,7 +190,7 @@ impl Integrator {
         record_stiffness: bool,
         force: Option<Bound<'py, PyArrayDyn<f64>>>,
         force_first: u64,
-    ) -> PyResult<Option<Bound<'py, PyAny>>> {
+    ) -> PyResult<Outputs<'py>> {
         let (elastic, dof) = (slf.elastic, slf.inner.dof());
         // Copied: Python may write to its array while the GIL is released.
         let window = match &force {
@@ -211,13 +216,17 @@ impl Integrator {
             });
             inner.advance(n, output, load)
         })?;
-        if !record {
-            return Ok(None);
-        }
         let [uo, vo, ao, ko] = arrays.into_arrays();
-        Ok(Some((uo, vo, ao, ko).into_pyobject(py)?.into_any()))
+        Ok((uo, vo, ao, ko))
     }
 }
+
+type Outputs<'py> = (
+    Bound<'py, PyArrayDyn<f64>>,
+    Bound<'py, PyArrayDyn<f64>>,
+    Bound<'py, PyArrayDyn<f64>>,
+    Bound<'py, PyArrayDyn<f64>>,
+);
 
 /// The four output arrays (u, v, a, k) of a call: new ones (uninitialised, every value written
 /// by the kernel), or the caller's, checked and borrowed for the call (rust-numpy then refuses

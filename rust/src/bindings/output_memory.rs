@@ -3,8 +3,7 @@
 //! A long run's cost is as much in writing its fresh output as in its arithmetic: each new page
 //! is faulted in and zeroed by the operating system on first write. Here large outputs get
 //! huge pages (one fault per 2 MiB instead of 512) and, once freed, are kept for the next
-//! outputs, which then meet no fault at all; `fresh_output` faults in what is still fresh on a
-//! core the kernel leaves free.
+//! outputs, which then meet no fault at all.
 
 use std::ffi::c_void;
 use std::sync::Mutex;

@@ -9,9 +9,6 @@
 //! Without enough damping for that, or with too few samples per thread, the run is serial.
 //! Unlike chunking, the result is not bit-identical to the serial run.
 
-use std::collections::VecDeque;
-use std::sync::Mutex;
-
 use super::periodic::periodic_state;
 use super::sdof::{integrate, Method, Sdof, SdofOutput, SdofState};
 use super::Grid;
@@ -46,11 +43,6 @@ pub fn overlap_samples<T: Timeline>(system: &Sdof, timeline: &T, grid: &Grid) ->
 }
 
 /// Like [`integrate`], on up to `threads` threads. Returns the number of threads used.
-///
-/// `prepare`, when given, makes the output's memory ready to be written (faults its pages in).
-/// With two threads one of them runs it first, while the other integrates from the start
-/// behind it, and then takes over the tail of what is left: writing fresh memory costs as much
-/// as the arithmetic, so the work that balances the two cores is known only as it goes.
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_overlapped<T: Timeline + Sync>(
     system: &Sdof,
@@ -61,7 +53,6 @@ pub fn integrate_overlapped<T: Timeline + Sync>(
     n_out: usize,
     out: SdofOutput,
     threads: usize,
-    prepare: Option<&(dyn Fn() + Sync)>,
 ) -> Result<usize> {
     let method = method.into();
     if threads == 0 {
@@ -101,21 +92,6 @@ pub fn integrate_overlapped<T: Timeline + Sync>(
         )?;
         Ok(warm)
     };
-    if let (2, Some(prepare)) = (threads, prepare) {
-        balanced_pair(
-            system,
-            method,
-            timeline,
-            grid,
-            state,
-            n_out,
-            out,
-            overlap as usize,
-            prepare,
-            &warm_start,
-        )?;
-        return Ok(2);
-    }
     let mut blocks = Vec::new();
     let mut rest = out;
     let mut start = 0;
@@ -153,79 +129,6 @@ pub fn integrate_overlapped<T: Timeline + Sync>(
     }
     *state = last.expect("at least one block");
     Ok(threads)
-}
-
-/// Samples per piece of the output that the two threads of [`balanced_pair`] share out.
-const PIECE: usize = 1 << 15;
-
-/// Two threads: this one integrates the output piece by piece from the start; the other first
-/// runs `prepare`, then takes the last pieces still untouched, as many as make the two finish
-/// together, and integrates them after a warm-up of `overlap` samples. Returns the number of
-/// samples the second thread took (none when this one was done first: then the run is the
-/// serial one, bit for bit).
-#[allow(clippy::too_many_arguments)]
-fn balanced_pair<T: Timeline + Sync>(
-    system: &Sdof,
-    method: Method,
-    timeline: &T,
-    grid: &Grid,
-    state: &mut SdofState,
-    n_out: usize,
-    out: SdofOutput,
-    overlap: usize,
-    prepare: &(dyn Fn() + Sync),
-    warm_start: &(dyn Fn(usize) -> Result<SdofState> + Sync),
-) -> Result<usize> {
-    let mut pieces = VecDeque::new();
-    let (mut rest, mut start) = (out, 0);
-    while start < n_out {
-        let len = PIECE.min(n_out - start);
-        let (head, tail) = split(rest, len);
-        pieces.push_back((start, len, head));
-        (rest, start) = (tail, start + len);
-    }
-    let queue = Mutex::new(pieces);
-    // A poisoned lock only means the other thread panicked, which its join reports.
-    let lock = || queue.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
-    let (front, tail) = std::thread::scope(|scope| {
-        let tail = scope.spawn(|| -> Result<Option<(SdofState, usize)>> {
-            prepare();
-            let taken = {
-                let mut queue = lock();
-                let left = queue.len();
-                let share = left.saturating_sub(overlap.div_ceil(PIECE)) / 2;
-                queue.split_off(left - share)
-            };
-            let Some(&(first, _, _)) = taken.front() else {
-                return Ok(None);
-            };
-            let mut block_state = warm_start(first)?;
-            for (_, len, out) in taken {
-                integrate(system, method, timeline, grid, &mut block_state, len, out)?;
-            }
-            Ok(Some((block_state, n_out - first)))
-        });
-        let mut front_state = *state;
-        let front = loop {
-            let next = lock().pop_front();
-            match next {
-                Some((_, len, out)) => {
-                    if let Err(err) = integrate(system, method, timeline, grid, &mut front_state, len, out) {
-                        break Err(err);
-                    }
-                }
-                None => break Ok(front_state),
-            }
-        };
-        let tail = tail
-            .join()
-            .unwrap_or_else(|_| Err(GearError::Solver("a block's thread panicked".into())));
-        (front, tail)
-    });
-    let front = front?;
-    let (end, taken) = tail?.unwrap_or((front, 0));
-    *state = end;
-    Ok(taken)
 }
 
 /// The first `len` samples of each wanted output, and the rest.
@@ -294,7 +197,6 @@ mod tests {
                     ..Default::default()
                 },
                 threads,
-                None,
             )
             .unwrap();
             (u, a, state, used)
@@ -310,81 +212,6 @@ mod tests {
         assert!(rel(&a1, &a2) < 1e-12, "a: {}", rel(&a1, &a2));
         assert_eq!(s1.position, s2.position);
         assert!((s1.u - s2.u).abs() < 1e-12 * u1.iter().fold(0.0f64, |m, v| m.max(v.abs())));
-    }
-
-    #[test]
-    fn the_balanced_pair_matches_the_serial_run() {
-        let te = 60.0 / (22.0 * 550.0);
-        let mesh = RectangularMesh::healthy(6e7, 3e7, 1.66, te).unwrap();
-        let (force, m) = ([967.0], 0.10745);
-        let system = Sdof {
-            mass: m,
-            damping: Damping::new(0.0, 0.1 * (m / 4.98e7f64).sqrt()).unwrap(),
-            force: Force::Constant(&force),
-        };
-        let grid = Grid::new(20_000.0, 1).unwrap();
-        let n = 10 * PIECE;
-        let start = SdofState::new(&mesh, &grid, 0, 967.0 / 6e7, 0.0).unwrap();
-        let method = Method::from(Scheme::default());
-        let mut serial = vec![0.0; n];
-        let mut serial_end = start;
-        let out = SdofOutput {
-            u: &mut serial,
-            ..Default::default()
-        };
-        integrate(&system, method, &mesh, &grid, &mut serial_end, n, out).unwrap();
-        let overlap = overlap_samples(&system, &mesh, &grid).unwrap();
-        assert!(overlap < PIECE, "the test wants a short overlap, got {overlap}");
-        let run = |prepare: &(dyn Fn() + Sync)| {
-            let mut u = vec![0.0; n];
-            let mut state = start;
-            let warm_start = |first: usize| {
-                let step = (first - overlap) as u64;
-                let mut warm = SdofState::new(&mesh, &grid, step, 967.0 / 6e7, 0.0)?;
-                integrate(&system, method, &mesh, &grid, &mut warm, overlap, SdofOutput::default())?;
-                Ok(warm)
-            };
-            let out = SdofOutput {
-                u: &mut u,
-                ..Default::default()
-            };
-            let taken = balanced_pair(
-                &system,
-                method,
-                &mesh,
-                &grid,
-                &mut state,
-                n,
-                out,
-                overlap,
-                prepare,
-                &warm_start,
-            )
-            .unwrap();
-            (u, state, taken)
-        };
-        // Nothing to prepare: the second thread takes a share of what is left when it starts
-        // (none if the first was already done, which a busy machine can make happen: retried,
-        // up to a hundred times, as a run takes a millisecond).
-        let scale = serial.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let mut shared = false;
-        for _ in 0..100 {
-            let (u, end, taken) = run(&|| {});
-            let error = serial.iter().zip(&u).fold(0.0f64, |m, (p, q)| m.max((p - q).abs())) / scale;
-            assert!(error < 1e-12, "{error} with {taken} samples on the second thread");
-            assert_eq!(end.position, serial_end.position);
-            if taken > 0 {
-                assert!((end.u - serial_end.u).abs() < 1e-12 * scale);
-                shared = true;
-                break;
-            }
-        }
-        assert!(shared, "the second thread never took a share");
-        // Preparing longer than the whole run takes: the first thread does it all, in order.
-        let (u, end, taken) = run(&|| std::thread::sleep(std::time::Duration::from_millis(200)));
-        assert_eq!(taken, 0);
-        assert_eq!(u, serial);
-        assert_eq!(end, serial_end);
     }
 
     #[test]
@@ -408,7 +235,6 @@ mod tests {
             1000,
             SdofOutput::default(),
             2,
-            None,
         )
         .unwrap();
         assert_eq!(used, 1);

@@ -141,7 +141,15 @@ impl Integrator {
                 check_positive("m", *mass)?;
                 1
             }
-            System::Ndof { n, .. } => *n,
+            System::Ndof { n, mesh, .. } => {
+                if let Some((direction, _)) = mesh.as_ref().filter(|(d, _)| d.len() != *n) {
+                    return Err(GearError::invalid(
+                        "mesh_direction",
+                        format!("{n} values, got {}", direction.len()),
+                    ));
+                }
+                *n
+            }
         };
         match &load {
             Load::Constant(values) => Force::Constant(values).validate(dof, 0.0, 0.0)?,
@@ -451,7 +459,7 @@ fn piecewise_elastic<T: Timeline + Sync>(
     levels: &mut SdofLevels,
 ) -> Result<()> {
     if threads > 1 {
-        integrate_overlapped(system, method, timeline, grid, state, n_out, out, threads, None)?;
+        integrate_overlapped(system, method, timeline, grid, state, n_out, out, threads)?;
         Ok(())
     } else {
         sdof::integrate_with(system, method, timeline, grid, state, n_out, out, levels)
