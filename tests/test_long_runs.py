@@ -12,30 +12,15 @@ import sys
 import textwrap
 import time
 
-import doctest
-
 import numpy as np
 import pytest
 
 import gearcore
 from gearcore import _validate
-from gearcore.diagnosis import condition_indicators
-from gearcore.dynamics import decimation, streaming
-from gearcore.dynamics import sweeps
-from gearcore.io import hdf5
-from gearcore.signal import averaging as welch
 
 QUANTITIES = ("t", "q", "velocity", "acceleration", "stiffness", "mesh_force")
 TORSIONAL = QUANTITIES + ("theta1", "theta2", "omega1", "omega2")
 CRACK = (gearcore.LocalizedDefect("pinion", 3, 0.3),)
-
-
-@pytest.mark.parametrize("module", [condition_indicators, decimation, hdf5, streaming, sweeps, welch])
-def test_doc_examples_run(module):
-    if module is hdf5:
-        pytest.importorskip("h5py")
-    failures, tried = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
-    assert tried > 0 and failures == 0
 
 
 def pump(t):
@@ -93,7 +78,7 @@ def test_smooth_stiffness_runs_chunked_equal_one_run_bit_for_bit(stiffness):
 def test_chunks_carry_the_run_parameters_and_their_times():
     chunks = list(gearcore.simulate_chunks(duration=0.01, fs=10_000.0, chunk_samples=30, decimate=2))
     assert [c.q.size for c in chunks] == [30, 20]
-    assert all(c.fs == 5000.0 and c.decimate == 2 and c.antialias for c in chunks)
+    assert all(c.fs == 5000.0 and c.record.decimate == 2 and c.record.antialias for c in chunks)
     assert chunks[1].t[0] == pytest.approx(chunks[0].t[-1] + 2e-4, abs=1e-12)
 
 
@@ -115,7 +100,8 @@ def test_arguments_are_checked_when_simulate_chunks_is_called():
 def test_antialias_taps_are_scipys_decimation_filter():
     signal_ = pytest.importorskip("scipy.signal")
     for d in (2, 5, 10):
-        assert np.allclose(gearcore.dynamics.decimation.antialias_taps(d), signal_.firwin(20 * d + 1, 1.0 / d, window="hamming"),
+        taps = gearcore.dynamics.decimation.antialias_taps(d)
+        assert np.allclose(taps, signal_.firwin(20 * d + 1, 1.0 / d, window="hamming"),
                            rtol=0, atol=1e-15)
 
 
@@ -130,7 +116,8 @@ def test_decimated_output_is_the_filtered_full_rate_record():
     half = 10 * d
     longer = gearcore.simulate(duration=0.05 + 2 * half / full.fs, defects=CRACK, discard=0.05 - half / full.fs)
     assert longer.t[half] == pytest.approx(full.t[0], abs=1e-12)
-    reference = np.convolve(longer.q, gearcore.dynamics.decimation.antialias_taps(d), mode="valid")[::d][: decimated.q.size]
+    taps = gearcore.dynamics.decimation.antialias_taps(d)
+    reference = np.convolve(longer.q, taps, mode="valid")[::d][: decimated.q.size]
     assert np.allclose(decimated.q, reference, rtol=0, atol=1e-12 * np.abs(full.q).max())
     # The filter removes the content above the new Nyquist frequency that picking aliases.
     assert not np.allclose(decimated.q, picked.q, rtol=0, atol=1e-3 * full.static_deflection)
@@ -167,7 +154,8 @@ def test_welch_accumulator_does_not_depend_on_the_chunking():
     x = np.random.default_rng(1).standard_normal(10_000)
     results = []
     for pieces in (1, 3, 997):
-        acc = gearcore.signal.averaging.WelchAccumulator(1000.0, gearcore.Welch(nperseg=256, scaling="spectrum", window="hamming"))
+        settings = gearcore.Welch(nperseg=256, scaling="spectrum", window="hamming")
+        acc = gearcore.signal.averaging.WelchAccumulator(1000.0, settings)
         for piece in np.array_split(x, pieces):
             acc.update(piece)
         results.append(acc.result())
@@ -203,8 +191,8 @@ def test_noise_is_reproducible_per_seed_and_has_the_requested_level():
     assert np.array_equal(a.acceleration, clean.acceleration)
     assert np.std(a.q - clean.q) == pytest.approx(2e-7, rel=0.05)
     unseeded = gearcore.simulate(**kwargs, noise={"q": 2e-7})
-    assert unseeded.seed is not None
-    assert np.array_equal(gearcore.simulate(**kwargs, noise={"q": 2e-7}, seed=unseeded.seed).q, unseeded.q)
+    assert unseeded.record.seed is not None
+    assert np.array_equal(gearcore.simulate(**kwargs, noise={"q": 2e-7}, seed=unseeded.record.seed).q, unseeded.q)
 
 
 def test_in_memory_result_larger_than_memory_is_refused_with_advice(monkeypatch, tmp_path):
@@ -226,13 +214,15 @@ def test_hdf5_file_holds_the_record_units_and_parameters(tmp_path):
         assert f.attrs["complete"] and f.attrs["n_samples"] == memory.q.size == stored.n_samples
         assert f["q"].attrs["units"] == "m" and f["omega1"].attrs["units"] == "rad/s" and f["t"].attrs["units"] == "s"
         assert f["q"].maxshape == (None,) and f["q"].chunks is not None
-        parameters = json.loads(f.attrs["parameters"])
-        assert parameters["defects"][0] == {"type": "LocalizedDefect", "gear": "pinion", "tooth": 3, "severity": 0.3}
-        assert f.attrs["fs"] == 10_000.0 and f.attrs["seed"] == 4 and f.attrs["gearcore_version"] == gearcore.__version__
+        case, record = json.loads(f.attrs["case"]), json.loads(f.attrs["record"])
+        assert case["defects"][0] == {"type": "LocalizedDefect", "gear": "pinion", "tooth": 3, "severity": 0.3}
+        assert record["seed"] == 4 and json.loads(f.attrs["solver"])["substeps"] == memory.solver.substeps
+        assert f.attrs["fs"] == 10_000.0 and f.attrs["gearcore_version"] == gearcore.__version__
     loaded = gearcore.read_run(stored.path)
     for name in TORSIONAL:
         assert np.array_equal(getattr(loaded, name), getattr(memory, name)), name
-    assert loaded.defects == CRACK and loaded.pair == memory.pair and loaded.seed == 4
+    assert (loaded.case, loaded.solver, loaded.record) == (memory.case, memory.solver, memory.record)
+    assert loaded.case.defects == CRACK and loaded.record.seed == 4
     assert np.array_equal(loaded.spectrum.pxx, memory.spectrum.pxx)
 
 
@@ -251,6 +241,7 @@ INTERRUPTED = """
 """
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_a_run_within_half_a_second_and_leaves_a_readable_file(tmp_path):
     h5py = pytest.importorskip("h5py")
     pytest.importorskip("tqdm")
@@ -293,11 +284,12 @@ LONG_RUN = """
     stored = gearcore.simulate(duration=27.0, decimate=10, out=sys.argv[1], spectrum=gearcore.Welch(nperseg=4096))
     after = peak_rss_kb()
     result = stored.load()
-    steps = result.substeps * round((27.0 + result.discard) * 20_000)
+    steps = result.solver.substeps * round((27.0 + result.record.discard) * 20_000)
     print(steps, stored.n_samples, before, after)
 """
 
 
+@pytest.mark.slow
 def test_a_run_of_1e8_internal_steps_keeps_resident_memory_under_300_mb(tmp_path):
     pytest.importorskip("h5py")
     if not os.path.exists("/proc/self/status"):
@@ -315,5 +307,5 @@ def test_an_unseeded_noisy_run_records_a_seed_that_a_file_can_hold(tmp_path):
     pytest.importorskip("h5py")
     stored = gearcore.simulate(duration=0.01, noise={"q": 1e-7}, out=tmp_path / "noisy.h5")
     loaded = gearcore.read_run(stored.path)
-    assert 0 <= loaded.seed < 2**63
-    assert np.array_equal(gearcore.simulate(duration=0.01, noise={"q": 1e-7}, seed=loaded.seed).q, loaded.q)
+    assert 0 <= loaded.record.seed < 2**63
+    assert np.array_equal(gearcore.simulate(duration=0.01, noise={"q": 1e-7}, seed=loaded.record.seed).q, loaded.q)

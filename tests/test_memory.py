@@ -43,6 +43,7 @@ def peak_growth(fs: float, substeps: int, n_out: int) -> tuple[int, int]:
 linux_only = pytest.mark.skipif(sys.platform != "linux", reason="reads /proc/self/status")
 
 
+@pytest.mark.slow
 @linux_only
 def test_a_long_run_holds_at_most_1_2_times_the_arrays_it_returns():
     grown, returned = peak_growth(fs=2e6, substeps=1, n_out=10**7)  # u, v, a of 1e7 steps: 240 MB
@@ -51,6 +52,7 @@ def test_a_long_run_holds_at_most_1_2_times_the_arrays_it_returns():
     assert grown <= 1.2 * returned, f"peak grew by {grown / 1e6:.0f} MB for {returned / 1e6:.0f} MB returned"
 
 
+@pytest.mark.slow
 @linux_only
 def test_a_decimated_run_never_holds_its_internal_steps():
     grown, returned = peak_growth(fs=20_000.0, substeps=1000, n_out=10**5)  # 1e8 internal steps
@@ -75,6 +77,7 @@ print(during - before, resident() - before)
 """
 
 
+@pytest.mark.slow
 @linux_only
 def test_freed_outputs_keep_at_most_64_mib():
     """Large outputs are kept when freed, for the next ones (rust/src/bindings/output_memory.rs),

@@ -15,7 +15,6 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-import gearcore
 from gearcore import (
     DistributedDefect,
     FourierStiffness,
@@ -158,7 +157,7 @@ def test_local_natural_frequencies_and_damping_ratios_of_model_section_4():
     assert mu * K_MAX / (2 * math.sqrt(K_MAX * M_E)) == pytest.approx(0.055, abs=5e-4)
     result = simulate(duration=0.01, damping_ratio=0.05)
     # Default discard: 20 time constants at the smallest stiffness (31 ms for the paper's case).
-    assert result.discard == pytest.approx(20 / (mu * K_MIN / (2 * M_E)), abs=1 / result.fs)
+    assert result.record.discard == pytest.approx(20 / (mu * K_MIN / (2 * M_E)), abs=1 / result.fs)
 
 
 # --------------------------------------------------------------------------------------------
@@ -169,7 +168,8 @@ FRACTIONS = np.array([0.01, 0.2, 0.5, 0.659, 0.661, 0.8, 0.99])
 
 def probe_times(n_cycles, first_cycle=0):
     cycles = np.arange(first_cycle, first_cycle + n_cycles)
-    return ((cycles[:, None] + FRACTIONS[None, :]) * T_E).ravel(), np.repeat(cycles, FRACTIONS.size), np.tile(FRACTIONS, n_cycles)
+    times = ((cycles[:, None] + FRACTIONS[None, :]) * T_E).ravel()
+    return times, np.repeat(cycles, FRACTIONS.size), np.tile(FRACTIONS, n_cycles)
 
 
 def expected_levels(cycles, fractions, mult):
@@ -280,10 +280,9 @@ def test_fourier_stiffness_is_paper_eq_4():
     dk = K_MAX - K_MIN
     i = np.arange(1, harmonics + 1)[:, None]
     phase = 2 * np.pi * i * t[None, :] / T_E
-    series = K_M + dk / np.pi * np.sum(
-        (np.sin(2 * np.pi * i * (EPS - 1)) * np.cos(phase) + (1 - np.cos(2 * np.pi * i * (EPS - 1))) * np.sin(phase)) / i,
-        axis=0,
-    )
+    angle = 2 * np.pi * i * (EPS - 1)
+    terms = (np.sin(angle) * np.cos(phase) + (1 - np.cos(angle)) * np.sin(phase)) / i
+    series = K_M + dk / np.pi * np.sum(terms, axis=0)
     np.testing.assert_allclose(mesh_stiffness(t, stiffness=FourierStiffness(harmonics=harmonics)), series, rtol=1e-12)
 
 
@@ -303,7 +302,8 @@ def test_torsional_and_elastic_models_agree_to_rounding(damping):
     np.testing.assert_allclose(torsional.velocity, elastic.velocity, rtol=0, atol=1e-11 * STATIC * w0)
     np.testing.assert_allclose(torsional.acceleration, elastic.acceleration, rtol=0, atol=1e-11 * STATIC * w0**2)
     np.testing.assert_allclose(R1 * torsional.theta1 + R2 * torsional.theta2, torsional.q, rtol=0, atol=1e-14 * STATIC)
-    np.testing.assert_allclose(R1 * torsional.omega1 + R2 * torsional.omega2, torsional.velocity, rtol=0, atol=1e-14 * STATIC * w0)
+    np.testing.assert_allclose(R1 * torsional.omega1 + R2 * torsional.omega2, torsional.velocity,
+                               rtol=0, atol=1e-14 * STATIC * w0)
     # The rigid-body mode (r1 theta1 = -r2 theta2, M-orthogonal coordinate J1 theta1 / r1 -
     # J2 theta2 / r2) is not forced: it moves only by rounding.
     rigid = J1 * torsional.theta1 / R1 - J2 * torsional.theta2 / R2
@@ -356,6 +356,7 @@ def test_newmark_sdof_free_and_forced_match_closed_form_and_solve_ivp():
     np.testing.assert_allclose(u[::100], sol.y[0], rtol=0, atol=1e-5 * scale)
 
 
+@pytest.mark.slow
 def test_simulate_with_constant_stiffness_matches_closed_form_and_solve_ivp():
     k = K_M
     stiffness = RectangularStiffness(k_max=k, k_min=k)
@@ -386,6 +387,7 @@ def test_simulate_with_constant_stiffness_matches_closed_form_and_solve_ivp():
     np.testing.assert_allclose(result.velocity, sol.y[1], rtol=0, atol=1e-7 * STATIC * 2 * math.pi * 3426)
 
 
+@pytest.mark.slow
 def test_simulate_with_constant_stiffness_and_fast_load_matches_solve_ivp():
     # A load at 1.5 kHz, between f_e harmonics and f0: the sampled (piecewise linear) load is
     # the reference's input, integrated adaptively to 1e-10.
@@ -407,6 +409,7 @@ def test_simulate_with_constant_stiffness_and_fast_load_matches_solve_ivp():
     assert err < 1e-5
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", ["elastic", "torsional"])
 def test_sampled_load_with_defect_matches_solve_ivp_segment_by_segment(model):
     # A load torque with a 1 kHz component on the cracked-tooth mesh: solve_ivp restarted at
@@ -460,7 +463,8 @@ def test_newmark_matrices_match_solve_ivp_on_a_damped_three_dof_system():
         return np.concatenate([y[3:], minv @ (f - c @ y[3:] - k @ y[:3])])
 
     every = 50
-    sol = solve_ivp(rhs, (0, t[-1]), np.concatenate([u0, v0]), t_eval=t[::every], method="DOP853", rtol=1e-11, atol=1e-14)
+    sol = solve_ivp(rhs, (0, t[-1]), np.concatenate([u0, v0]), t_eval=t[::every], method="DOP853",
+                    rtol=1e-11, atol=1e-14)
     scale = np.max(np.abs(sol.y[:3]))
     np.testing.assert_allclose(u[::every], sol.y[:3].T, rtol=0, atol=2e-5 * scale)
     np.testing.assert_allclose(v[::every], sol.y[3:].T, rtol=0, atol=2e-5 * scale * 250)
@@ -481,7 +485,7 @@ def test_newmark_undamped_free_vibration_conserves_energy():
 
 def test_simulate_undamped_conserves_energy_within_each_constant_segment():
     result = simulate(damping_ratio=0.0, duration=0.1, defects=[LocalizedDefect("pinion", tooth=1, severity=0.3)])
-    assert result.discard == 0.0
+    assert result.record.discard == 0.0
     t, q, v, k = result.t, result.q, result.velocity, result.stiffness
     energy = 0.5 * M_E * v**2 + 0.5 * k * q**2 - F * q
     x = t / T_E
@@ -546,6 +550,7 @@ def test_simulate_when_breakpoints_fall_on_samples_has_no_glitch():
     np.testing.assert_array_equal(result.stiffness, expected)
 
 
+@pytest.mark.slow
 def test_simulate_fourier_stiffness_matches_solve_ivp():
     # The smooth series (eq. 4, 5 harmonics), proportional damping c = mu k(t).
     stiffness = FourierStiffness(harmonics=5)
@@ -572,7 +577,7 @@ def test_simulate_fourier_stiffness_matches_solve_ivp():
 
 def test_simulate_defaults_accuracy_against_a_much_finer_run_and_the_exact_solution(record_property):
     result = simulate()  # the paper's case as a user runs it: 2 s at 20 kHz
-    fine = simulate(substeps=16 * result.substeps)
+    fine = simulate(substeps=16 * result.solver.substeps)
     np.testing.assert_array_equal(fine.t, result.t)
     err_fine = np.max(np.abs(result.q - fine.q)) / result.static_deflection
     times = np.concatenate([[0.0], result.t])
@@ -581,9 +586,9 @@ def test_simulate_defaults_accuracy_against_a_much_finer_run_and_the_exact_solut
     err_fine_exact = np.max(np.abs(fine.q - q[1:])) / result.static_deflection
     span = (result.q.min() / STATIC, result.q.max() / STATIC)
     message = (
-        f"simulate() defaults (substeps={result.substeps}, {result.substeps * result.fs:.3g} Hz internal, "
-        f"{result.substeps * result.fs * T_E:.1f} steps per mesh period): max |q - q_fine| / static = {err_fine:.3e} "
-        f"(fine: substeps={fine.substeps}); against the exact piecewise solution {err_exact:.3e} "
+        f"simulate() defaults (substeps={result.solver.substeps}, {result.solver.substeps * result.fs:.3g} Hz internal, "
+        f"{result.solver.substeps * result.fs * T_E:.1f} steps per mesh period): max |q - q_fine| / static = {err_fine:.3e} "
+        f"(fine: substeps={fine.solver.substeps}); against the exact piecewise solution {err_exact:.3e} "
         f"(fine run: {err_fine_exact:.3e}); q / static spans {span[0]:.3f} .. {span[1]:.3f}"
     )
     print(message)

@@ -19,15 +19,17 @@ import gearcore.plot as gp
 def runs():
     healthy = gearcore.simulate(duration=1.0)
     crack = gearcore.simulate(duration=1.0, defects=[gearcore.LocalizedDefect("pinion", 0, 0.3)])
-    return healthy, crack, gearcore.gear_frequencies(healthy.pair, healthy.speed_rpm)
+    return healthy, crack, gearcore.gear_frequencies(healthy.case.pair, healthy.case.speed_rpm)
 
 
 def marks(ax, family):
     return sorted(float(np.asarray(line.get_xdata())[0]) for line in ax.lines if line.get_gid() == family)
 
 
+@pytest.mark.slow
 def test_import_gearcore_does_not_import_matplotlib():
-    code = "import sys, gearcore; assert 'matplotlib' not in sys.modules; gearcore.plot; assert 'matplotlib' in sys.modules"
+    code = ("import sys, gearcore; assert 'matplotlib' not in sys.modules; gearcore.plot; "
+            "assert 'matplotlib' in sys.modules")
     subprocess.run([sys.executable, "-c", code], check=True)
 
 

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import gearcore
-from gearcore.diagnosis.condition_indicators import indicators as condition_indicators
+from gearcore.diagnosis.condition_indicators import record_indicators as condition_indicators
 
 #: Light cases: 0.1 s records at 10 kHz (about 30 ms each).
 BASE = dict(duration=0.1, fs=10_000.0)
@@ -67,14 +67,15 @@ def table_numbers(result):
     return {row["case"]: tuple(float(row[name]) for name in INDICATORS) for row in table}
 
 
+@pytest.mark.slow
 def test_threads_one_worker_and_a_dask_cluster_give_the_same_numbers():
     distributed = pytest.importorskip("distributed")
     cases = light_grid() + [dict(BASE, severity=1.5)]
     threads = gearcore.sweep(cases, workers=2)
     serial = gearcore.sweep(cases, workers=1)
     # Worker processes: the cases and the results cross the process boundary pickled.
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster, \
-            distributed.Client(cluster) as client:
+    cluster_options = dict(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0")
+    with distributed.LocalCluster(**cluster_options) as cluster, distributed.Client(cluster) as client:
         clustered = gearcore.sweep(cases, client=client, batch_size=3)
     assert threads.computed == serial.computed == clustered.computed == len(cases) == 9
     numbers = table_numbers(threads)
@@ -156,6 +157,7 @@ KILLED = """
 """
 
 
+@pytest.mark.slow
 def test_a_killed_sweep_resumes_without_recomputing_finished_cases(tmp_path):
     out = tmp_path / "sweep"
     child = subprocess.Popen([sys.executable, "-c", textwrap.dedent(KILLED), str(out)], stderr=subprocess.DEVNULL)
