@@ -131,7 +131,8 @@ def test_long_runs_release_the_gil():
     def long_run():
         started.set()
         # 8e6 steps, one per sample: a decimated run composes its substeps and is over too soon.
-        _gearcore.Integrator(mesh, 0.10745, 0.0, 4.6e-6, 4e6, 1, force=np.array([967.0])).advance(8_000_000, record=False)
+        run = _gearcore.Integrator(mesh, 0.10745, 0.0, 4.6e-6, 4e6, 1, force=np.array([967.0]))
+        run.advance(8_000_000, record=False)
         done.set()
 
     # The main thread can run during the call only if the kernel lets go of the GIL.

@@ -15,6 +15,19 @@ from gearcore import _gearcore
 
 NAN, INF = math.nan, math.inf
 
+
+def sdof(stiffness=1e7, mass=1.0, substeps=1, **kw):
+    """The extension's integrator of one DOF at 1 kHz, under a constant load unless told."""
+    kw.setdefault("force", np.ones(1))
+    return _gearcore.Integrator(stiffness, mass, 0.0, 0.0, 1e3, substeps, **kw)
+
+
+def pair(**kw):
+    """The extension's integrator of two DOF at 1 kHz, constant stiffness 1 N/m, unit matrices."""
+    kw = {"c": np.eye(2), "k": np.eye(2), "force": np.ones(2), **kw}
+    return _gearcore.Integrator(1.0, np.eye(2), 0.0, 0.0, 1e3, 1, **kw)
+
+
 BAD_CALLS = [
     # (call, exception, word the message must contain)
     (lambda: gearcore.GearPair(z1=0), ValueError, "z1"),
@@ -98,25 +111,25 @@ BAD_CALLS = [
     (lambda: _gearcore.RectangularMesh(6e7, 3e7, 1.66, 5e-3, [], [1.0]), ValueError, "pinion"),
     (lambda: _gearcore.RectangularMesh(6e7, 3e7, 1.66, 5e-3, [0.0], [1.0]), ValueError, "pinion"),
     (lambda: _gearcore.RectangularMesh(6e7, 3e7, 1.66, -5e-3, [1.0], [1.0]), ValueError, "mesh_period"),
-    (lambda: _gearcore.Integrator(1e7, 1.0, 0.0, 0.0, 1e3, 2, force=np.ones(1), step=3), ValueError, "state"),
-    (lambda: _gearcore.Integrator(1e7, 1.0, 0.0, 0.0, 1e3, 1, force=np.ones(3)), ValueError, "force"),
-    (lambda: _gearcore.Integrator(1e7, 1.0, 0.0, 0.0, 1e3, 1, force_interval=1e-3).advance(10, force=np.ones(3)), ValueError, "force"),
-    (lambda: _gearcore.Integrator(1e7, 1.0, 0.0, 0.0, 1e3, 1, force=np.ones(1)).advance(10, force=np.ones(12)), ValueError, "force"),
-    (lambda: _gearcore.Integrator(1e7, 1.0, 0.0, 0.0, 1e3, 1, force_interval=1e-3).advance(10), ValueError, "force"),
-    (lambda: _gearcore.Integrator(1e7, 1.0, 0.0, 0.0, 1e3, 1, force=np.ones(1), force_interval=1e-3), ValueError, "force"),
-    (lambda: _gearcore.Integrator(1e7, 1.0, 0.0, 0.0, 1e3, 1, force=np.ones(1)).advance(2**40), MemoryError, "allocate"),
-    (lambda: _gearcore.Integrator(1e7, 1.0, 0.0, 0.0, 1e3, 1, force=np.ones(1)).advance(2**62), ValueError, "too big"),
-    (lambda: _gearcore.Integrator(1e7, 1.0, 0.0, 0.0, 1e3, 2**40, force=np.ones(1)).advance(2**40, record=False), ValueError, "duration"),
-    (lambda: _gearcore.Integrator(-1e7, 1.0, 0.0, 0.0, 1e3, 1, force=np.ones(1)).advance(10), ValueError, "stiffness"),
-    (lambda: _gearcore.Integrator(1e7, 1.0, 0.0, 0.0, 1e3, 1, force=np.ones(1), method="exact", threads=2, u=[1.0, 2.0]), ValueError, "u"),
-    (lambda: _gearcore.Integrator(_gearcore.FourierMesh(6e7, 3e7, 1.66, 5e-3, 10), 1.0, 0.0, 0.0, 1e3, 1, force=np.ones(1), method="exact"), ValueError, "method"),
-    (lambda: _gearcore.Integrator(_gearcore.FourierMesh(6e7, 3e7, 1.66, 5e-3, 10), 1.0, 0.0, 0.0, 1e3, 1, force=np.ones(1), threads=2), ValueError, "threads"),
-    (lambda: _gearcore.Integrator(1e7, 1.0, 0.0, 0.0, 1e3, 1, force=np.ones(1), method="euler"), ValueError, "method"),
-    (lambda: _gearcore.Integrator(1e7, "1.0", 0.0, 0.0, 1e3, 1, force=np.ones(1)), TypeError, "mass"),
-    (lambda: _gearcore.Integrator(1.0, np.eye(2), 0.0, 0.0, 1e3, 1, c=np.eye(2), k=np.eye(2), mesh_direction=np.ones(3), force=np.ones(2)), ValueError, "mesh_direction"),
-    (lambda: _gearcore.Integrator(1.0, np.eye(2), 0.0, 0.0, 1e3, 1, c=np.eye(2), k=np.eye(2), force=np.ones(2), v=[1.0]), ValueError, "v"),
-    (lambda: _gearcore.Integrator(1.0, np.eye(2), 0.0, 0.0, 1e3, 1, c=np.eye(3), force=np.ones(2)), ValueError, "c"),
-    (lambda: _gearcore.Integrator(1.0, np.eye(2), 0.0, 0.0, 1e3, 1, mesh_direction=np.ones(2), force=np.ones(2), threads=2), ValueError, "threads"),
+    (lambda: sdof(substeps=2, step=3), ValueError, "state"),
+    (lambda: sdof(force=np.ones(3)), ValueError, "force"),
+    (lambda: sdof(force=None, force_interval=1e-3).advance(10, force=np.ones(3)), ValueError, "force"),
+    (lambda: sdof().advance(10, force=np.ones(12)), ValueError, "force"),
+    (lambda: sdof(force=None, force_interval=1e-3).advance(10), ValueError, "force"),
+    (lambda: sdof(force_interval=1e-3), ValueError, "force"),
+    (lambda: sdof().advance(2**40), MemoryError, "allocate"),
+    (lambda: sdof().advance(2**62), ValueError, "too big"),
+    (lambda: sdof(substeps=2**40).advance(2**40, record=False), ValueError, "duration"),
+    (lambda: sdof(-1e7).advance(10), ValueError, "stiffness"),
+    (lambda: sdof(method="exact", threads=2, u=[1.0, 2.0]), ValueError, "u"),
+    (lambda: sdof(_gearcore.FourierMesh(6e7, 3e7, 1.66, 5e-3, 10), method="exact"), ValueError, "method"),
+    (lambda: sdof(_gearcore.FourierMesh(6e7, 3e7, 1.66, 5e-3, 10), threads=2), ValueError, "threads"),
+    (lambda: sdof(method="euler"), ValueError, "method"),
+    (lambda: sdof(mass="1.0"), TypeError, "mass"),
+    (lambda: pair(mesh_direction=np.ones(3)), ValueError, "mesh_direction"),
+    (lambda: pair(v=[1.0]), ValueError, "v"),
+    (lambda: pair(c=np.eye(3)), ValueError, "c"),
+    (lambda: pair(mesh_direction=np.ones(2), threads=2), ValueError, "threads"),
 ]
 
 

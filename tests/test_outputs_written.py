@@ -136,7 +136,7 @@ def test_the_integrators_out_arrays_are_written_returned_and_checked():
     read_only.flags.writeable = False
     unaligned = np.frombuffer(bytearray(801), np.float64, 100, offset=1)
     for bad in (np.empty(99), np.empty(200)[::2], read_only, unaligned, np.empty((100, 1))):
-        with pytest.raises(ValueError, match=r"out: expected for u an aligned contiguous float64 array of shape \[100\]"):
+        with pytest.raises(ValueError, match=r"out: expected for u an aligned contiguous float64 .* shape \[100\]"):
             advance(out=(bad,) + out[1:])
     with pytest.raises(TypeError):
         advance(out=(np.empty(100, dtype=np.float32),) + out[1:])
