@@ -15,6 +15,19 @@ from gearcore import _gearcore
 
 NAN, INF = math.nan, math.inf
 
+
+def sdof(stiffness=1e7, mass=1.0, substeps=1, **kw):
+    """The extension's integrator of one DOF at 1 kHz, under a constant load unless told."""
+    kw.setdefault("force", np.ones(1))
+    return _gearcore.Integrator(stiffness, mass, 0.0, 0.0, 1e3, substeps, **kw)
+
+
+def pair(**kw):
+    """The extension's integrator of two DOF at 1 kHz, constant stiffness 1 N/m, unit matrices."""
+    kw = {"c": np.eye(2), "k": np.eye(2), "force": np.ones(2), **kw}
+    return _gearcore.Integrator(1.0, np.eye(2), 0.0, 0.0, 1e3, 1, **kw)
+
+
 BAD_CALLS = [
     # (call, exception, word the message must contain)
     (lambda: gearcore.GearPair(z1=0), ValueError, "z1"),
@@ -98,15 +111,25 @@ BAD_CALLS = [
     (lambda: _gearcore.RectangularMesh(6e7, 3e7, 1.66, 5e-3, [], [1.0]), ValueError, "pinion"),
     (lambda: _gearcore.RectangularMesh(6e7, 3e7, 1.66, 5e-3, [0.0], [1.0]), ValueError, "pinion"),
     (lambda: _gearcore.RectangularMesh(6e7, 3e7, 1.66, -5e-3, [1.0], [1.0]), ValueError, "mesh_period"),
-    (lambda: _gearcore.integrate_sdof(1e7, 1.0, 0.0, 0.0, np.ones(1), None, 1e3, 2, 10, step=3), ValueError, "state"),
-    (lambda: _gearcore.integrate_sdof(1e7, 1.0, 0.0, 0.0, np.ones(3), None, 1e3, 1, 10), ValueError, "force"),
-    (lambda: _gearcore.integrate_sdof(1e7, 1.0, 0.0, 0.0, np.ones(3), 1e-3, 1e3, 1, 10), ValueError, "force"),
-    (lambda: _gearcore.integrate_sdof(1e7, 1.0, 0.0, 0.0, np.ones(1), None, 1e3, 1, 2**40), MemoryError, "allocate"),
-    (lambda: _gearcore.integrate_sdof(1e7, 1.0, 0.0, 0.0, np.ones(1), None, 1e3, 1, 2**62), ValueError, "too big"),
-    (lambda: _gearcore.integrate_sdof(1e7, 1.0, 0.0, 0.0, np.ones(1), None, 1e3, 2**40, 2**40, record=False), ValueError, "duration"),
-    (lambda: _gearcore.integrate_sdof(-1e7, 1.0, 0.0, 0.0, np.ones(1), None, 1e3, 1, 10), ValueError, "stiffness"),
-    (lambda: _gearcore.integrate_ndof(1.0, np.eye(2), np.eye(2), np.eye(2), np.ones(3), 0.0, 0.0, np.ones((1, 2)), None, 1e3, 1, 10), ValueError, "mesh_direction"),
-    (lambda: _gearcore.integrate_ndof(1.0, np.eye(2), np.eye(2), np.eye(2), None, 0.0, 0.0, np.ones((1, 2)), None, 1e3, 1, 10, v=[1.0]), ValueError, "v0"),
+    (lambda: sdof(substeps=2, step=3), ValueError, "state"),
+    (lambda: sdof(force=np.ones(3)), ValueError, "force"),
+    (lambda: sdof(force=None, force_interval=1e-3).advance(10, force=np.ones(3)), ValueError, "force"),
+    (lambda: sdof().advance(10, force=np.ones(12)), ValueError, "force"),
+    (lambda: sdof(force=None, force_interval=1e-3).advance(10), ValueError, "force"),
+    (lambda: sdof(force_interval=1e-3), ValueError, "force"),
+    (lambda: sdof().advance(2**40), MemoryError, "allocate"),
+    (lambda: sdof().advance(2**62), ValueError, "too big"),
+    (lambda: sdof(substeps=2**40).advance(2**40, record=False), ValueError, "duration"),
+    (lambda: sdof(-1e7).advance(10), ValueError, "stiffness"),
+    (lambda: sdof(method="exact", threads=2, u=[1.0, 2.0]), ValueError, "u"),
+    (lambda: sdof(_gearcore.FourierMesh(6e7, 3e7, 1.66, 5e-3, 10), method="exact"), ValueError, "method"),
+    (lambda: sdof(_gearcore.FourierMesh(6e7, 3e7, 1.66, 5e-3, 10), threads=2), ValueError, "threads"),
+    (lambda: sdof(method="euler"), ValueError, "method"),
+    (lambda: sdof(mass="1.0"), TypeError, "mass"),
+    (lambda: pair(mesh_direction=np.ones(3)), ValueError, "mesh_direction"),
+    (lambda: pair(v=[1.0]), ValueError, "v"),
+    (lambda: pair(c=np.eye(3)), ValueError, "c"),
+    (lambda: pair(mesh_direction=np.ones(2), threads=2), ValueError, "threads"),
 ]
 
 
