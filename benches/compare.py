@@ -119,7 +119,7 @@ def simulate_cases(quick: bool) -> list[tuple[str, int, dict[str, Optional[Calla
         args = peers.sdof_args(n, fs)
         cases.append(("simulate, every step kept", n, {
             "gearcore": lambda n=n: gearcore.simulate(duration=n / fs, fs=fs, substeps=1, discard=0.0),
-            "gearcore kernel": peers.gearcore_sdof_runner(n, fs),
+            "gearcore kernel": peers.gearcore_sdof_runner(n, fs, record_stiffness=True),
             "numba, the same arrays": (lambda a=args: newmark_record_numba(*a)) if peers.numba else None,
         }))
     n = round(0.5 * fs) if not quick else 10**5

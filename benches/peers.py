@@ -148,9 +148,10 @@ def sdof_args(n, fs, defects=()):
     return (double, single, STIFFNESS.contact_ratio - 1.0, MESH_PERIOD, M_E, MU, F, 1.0 / fs, n, F / double[0])
 
 
-def gearcore_sdof_runner(n, fs, defects=(), threads=1, method="newmark", substeps=1):
+def gearcore_sdof_runner(n, fs, defects=(), threads=1, method="newmark", substeps=1, record_stiffness=False):
     """The gearcore call, its inputs (timeline, start state) built here, outside the timing,
-    as the peers' arguments are: n samples at fs, each of `substeps` internal steps."""
+    as the peers' arguments are: n samples at fs, each of `substeps` internal steps; u, v, a
+    kept (and k, the fourth array that simulate's kernel writes, with `record_stiffness`)."""
     timeline = STIFFNESS.timeline(PAIR, SPEED, defects)
     u0 = F / timeline.stiffness_at(np.zeros(1))[0]
     force = np.array([F])
@@ -158,8 +159,8 @@ def gearcore_sdof_runner(n, fs, defects=(), threads=1, method="newmark", substep
     def run():
         integrator = gearcore._gearcore.Integrator(timeline, M_E, 0.0, MU, fs, substeps, force=force, u=u0,
                                                    threads=threads, method=method)
-        u, v, a, _ = integrator.advance(n, record_stiffness=False)
-        return u, v, a
+        u, v, a, k = integrator.advance(n, record_stiffness=record_stiffness)
+        return (u, v, a, k) if record_stiffness else (u, v, a)
     return run
 
 
@@ -183,8 +184,8 @@ def gearcore_torsional_runner(n, fs):
     def run():
         integrator = gearcore._gearcore.Integrator(timeline, mass, 0.0, MU, fs, 1, c=zeros, k=zeros,
                                                    mesh_direction=direction, force=load[0], u=start)
-        u, v, a, _ = integrator.advance(n, record_stiffness=False)
-        return u, v, a
+        u, v, a, k = integrator.advance(n, record_stiffness=record_stiffness)
+        return (u, v, a, k) if record_stiffness else (u, v, a)
     return run
 
 

@@ -158,7 +158,7 @@ class Integrator:
     def advance(
         self,
         n: int,
-        out: Optional[tuple[_F64, _F64, _F64, _F64]] = None,
+        out: Optional[Sequence[_F64]] = None,
         record: bool = True,
         record_stiffness: bool = True,
         force: Optional[_F64] = None,

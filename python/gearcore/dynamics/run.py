@@ -158,6 +158,7 @@ class ChunkedRun:
         self.names = names
         #: Samples advanced so far (the run stands at t = sample / fs).
         self.sample = 0
+        self._damping = np.empty(0)  # scratch of the mesh force, kept for the next chunk
         if start == "periodic":
             force = float(first[0]) / self.r1
             if isinstance(self.timeline, _gearcore.TabulatedMesh):
@@ -221,15 +222,23 @@ class ChunkedRun:
         """Integrate over the next ``n`` sample intervals; return the quantities at the samples
         ``sample .. sample + n - 1`` (the state at the start of each interval), or None when
         ``record`` is false. ``into`` holds an array of ``n`` values for each of :attr:`names`
-        to write them in (a record's rows for the chunk), instead of new arrays."""
+        to write them in (a record's rows for the chunk), instead of new arrays, and may hold
+        the rows of the times "t" too, which the elastic model's kernel then writes."""
         torques, interval, force_first = self._load(n)
         sampled = interval is not None
         out = None
         if record:
             out = into if into is not None else {name: np.empty(n) for name in self.names}
+        derived = False  # whether the kernel wrote the times and the mesh force too
         if self.model == "elastic":
-            # The kernel writes the record itself.
-            kernel_out = None if out is None else (out["q"], out["velocity"], out["acceleration"], out["stiffness"])
+            # The kernel writes the record itself, and the rows of a record's times and mesh
+            # force while the chunk is in cache.
+            kernel_out = None
+            if out is not None:
+                kernel_out = [out["q"], out["velocity"], out["acceleration"], out["stiffness"]]
+                derived = "t" in out
+                if derived:
+                    kernel_out += [out["t"], out["mesh_force"]]
             self._integrator.advance(n, out=kernel_out, record=record, force=torques / self.r1 if sampled else None,
                                      force_first=force_first)
         else:
@@ -248,13 +257,18 @@ class ChunkedRun:
                                              ("omega1", rates, 0), ("omega2", rates, 1)):
                     np.copyto(out[name], states[:, column])
         self.sample += n
-        if out is None:
-            return None
-        # mesh_force = k q + (c0 + c1 k) v, in place: the same bits.
+        if out is None or derived:
+            return out
+        # mesh_force = k q + (c0 + c1 k) v, in place and in this order, so that any chunking
+        # gives the same bits; c0 = 0 (the proportional law) adds nothing.
         k, force = out["stiffness"], out["mesh_force"]
+        if self._damping.size < n:
+            self._damping = np.empty(n)
+        damping = self._damping[:n]
         np.multiply(k, out["q"], out=force)
-        damping = self.c_proportional * k
-        damping += self.c_constant
+        np.multiply(k, self.c_proportional, out=damping)
+        if self.c_constant != 0.0:
+            damping += self.c_constant
         damping *= out["velocity"]
         force += damping
         return out
@@ -273,7 +287,7 @@ class ChunkSizer:
     a Ctrl-C waits for the call in progress, and a progress bar moves once per call. The
     numbers do not depend on the sizes chosen (chunked runs are bit-identical)."""
 
-    def __init__(self, substeps: int, target: float = 0.1, max_samples: int = 1 << 16) -> None:
+    def __init__(self, substeps: int, target: float = 0.1, max_samples: int = 1 << 18) -> None:
         self.target, self.max_samples = target, max_samples
         # A first call of about a million internal steps measures the speed (a few ms at the
         # elastic kernel's 3e8 steps/s, 50 ms on the slowest path).

@@ -39,6 +39,20 @@ class Stream:
         #: The first sample integrated with recording: H before the first output, if the run is that long.
         self.record_start = max(0, self.first - half)
         self.record_end = self._decimator().input_end(self.n_samples)
+        self._indices = np.empty(0)
+
+    def _times(self, start: int, stop: int, out: Optional[np.ndarray]) -> np.ndarray:
+        """The times of output samples start..stop - 1 (s), into ``out`` if given: whole sample
+        indices of the grid, exact as floats below 2^53, divided once by fs, so that any
+        chunking gives the same bits."""
+        m = stop - start
+        if self._indices.size < m:
+            self._indices = np.arange(m, dtype=np.float64)
+        t = np.empty(m) if out is None else out
+        np.multiply(self._indices[:m], float(self.decimate), out=t)
+        t += float(self.first + start * self.decimate)
+        t /= self.run.fs
+        return t
 
     def _decimator(self) -> Decimator:
         # The stiffness is piecewise constant: picked at the output times, not filtered.
@@ -55,6 +69,8 @@ class Stream:
         is written into its rows of it, and the chunks yielded are those rows."""
         rows_of = record if self.decimate == 1 else None  # the record written in place, if any
         run = self.run
+        # The elastic model's kernel writes the times of a record's rows too.
+        names = run.names + ("t",) if run.model == "elastic" else run.names
         if run.sample != 0:
             raise RuntimeError("a Stream runs once")
         sizer = ChunkSizer(run.substeps)
@@ -75,16 +91,13 @@ class Stream:
                 target = min(decimator.kept + wanted, self.n_samples)
                 n = decimator.input_end(target) - run.sample
                 before = decimator.kept
-                rows = None if rows_of is None else {name: rows_of[name][before:target] for name in run.names}
+                rows = None if rows_of is None else {name: rows_of[name][before:target] for name in names}
                 raw = run.advance(n, into=rows)
                 assert raw is not None
                 sizer.done(n)
                 out = decimator.push(raw)
-                # Whole sample indices, exact as integers, divided once: the same bits in any chunk.
-                step = self.decimate
-                t = np.empty(target - before) if rows_of is None else rows_of["t"][before:target]
-                np.divide(np.arange(self.first + before * step, self.first + target * step, step), run.fs, out=t)
-                out["t"] = t
+                if "t" not in out:  # the kernel writes the times of a record's rows itself
+                    out["t"] = self._times(before, target, None if rows_of is None else rows_of["t"][before:target])
                 if noise is not None:
                     out = noise.apply(out)
                 bar.update(n)

@@ -177,7 +177,8 @@ impl Integrator {
     /// none when `record` is false. u, v, a are arrays of n values (elastic) or (n, dof) rows;
     /// k has n values, none when `record_stiffness` is false. `out`, four such arrays
     /// (aligned, C-contiguous, writeable, distinct), is written instead of new ones and
-    /// returned. `force`, under a sampled load, holds the samples of the call's interval
+    /// returned; for the elastic mode, six: then also the samples' times t (s) and the mesh force
+    /// k q + c(k) q' (N), computed while the chunk is in cache. `force`, under a sampled load, holds the samples of the call's interval
     /// (n values or (n, dof) rows) starting with sample index `force_first`.
     #[pyo3(signature = (n, out=None, record=true, record_stiffness=true, force=None, force_first=0))]
     #[allow(clippy::too_many_arguments)]
@@ -185,7 +186,7 @@ impl Integrator {
         mut slf: PyRefMut<'py, Self>,
         py: Python<'py>,
         n: usize,
-        out: Option<[Bound<'py, PyArrayDyn<f64>>; 4]>,
+        out: Option<Vec<Bound<'py, PyArrayDyn<f64>>>>,
         record: bool,
         record_stiffness: bool,
         force: Option<Bound<'py, PyArrayDyn<f64>>>,
@@ -201,7 +202,7 @@ impl Integrator {
             Some(out) => OutArrays::given(out, n, elastic, dof, record, record_stiffness)?,
             None => OutArrays::new(py, n, elastic, dof, record, record_stiffness)?,
         };
-        let [uo, vo, ao, ko] = arrays.slices();
+        let [uo, vo, ao, ko, to, fo] = arrays.slices();
         let inner = &mut slf.inner;
         detached(py, move || {
             let output = run::Output {
@@ -209,6 +210,8 @@ impl Integrator {
                 v: vo,
                 a: ao,
                 k: ko,
+                t: to,
+                mesh_force: fo,
             };
             let load = window.as_deref().map(|values| SampledLoad {
                 values,
@@ -228,12 +231,13 @@ type Outputs<'py> = (
     Bound<'py, PyArrayDyn<f64>>,
 );
 
-/// The four output arrays (u, v, a, k) of a call: new ones (uninitialised, every value written
-/// by the kernel), or the caller's, checked and borrowed for the call (rust-numpy then refuses
-/// any other use of their memory from Rust meanwhile: one array passed twice, another call).
+/// The output arrays (u, v, a, k) of a call: new ones (uninitialised, every value written by
+/// the kernel), or the caller's, checked and borrowed for the call (rust-numpy then refuses any
+/// other use of their memory from Rust meanwhile: one array passed twice, another call), with
+/// the derived t and mesh force when the caller gives six.
 struct OutArrays<'py> {
     arrays: [Bound<'py, PyArrayDyn<f64>>; 4],
-    borrowed: Option<[PyReadwriteArrayDyn<'py, f64>; 4]>,
+    borrowed: Option<Vec<PyReadwriteArrayDyn<'py, f64>>>,
 }
 
 /// The shapes of u, v, a and k for `n` samples.
@@ -264,16 +268,27 @@ impl<'py> OutArrays<'py> {
     }
 
     fn given(
-        out: [Bound<'py, PyArrayDyn<f64>>; 4],
+        out: Vec<Bound<'py, PyArrayDyn<f64>>>,
         n: usize,
         elastic: bool,
         dof: usize,
         record: bool,
         record_stiffness: bool,
     ) -> PyResult<Self> {
-        let wanted = shapes(n, elastic, dof, record, record_stiffness);
-        let mut borrowed = Vec::with_capacity(4);
-        for ((array, name), want) in out.iter().zip(["u", "v", "a", "k"]).zip(&wanted) {
+        let mut wanted = shapes(n, elastic, dof, record, record_stiffness).to_vec();
+        let names = ["u", "v", "a", "k", "t", "mesh_force"];
+        if !(out.len() == 4 || out.len() == 6 && elastic) {
+            return Err(to_py_err(GearError::invalid(
+                "out",
+                format!(
+                    "4 arrays (u, v, a, k), or 6 for the elastic mode (and t, mesh_force), got {}",
+                    out.len()
+                ),
+            )));
+        }
+        wanted.extend([vec![n], vec![n]]);
+        let mut borrowed = Vec::with_capacity(out.len());
+        for ((array, name), want) in out.iter().zip(names).zip(&wanted) {
             let shaped = array.shape() == want.as_slice() && array.is_aligned() && array.is_c_contiguous();
             let borrow = if shaped { array.try_readwrite().ok() } else { None };
             let Some(borrow) = borrow else {
@@ -288,23 +303,27 @@ impl<'py> OutArrays<'py> {
             };
             borrowed.push(borrow);
         }
-        let Ok(borrowed) = <[PyReadwriteArrayDyn<'py, f64>; 4]>::try_from(borrowed) else {
+        let mut out = out.into_iter();
+        let (Some(u), Some(v), Some(a), Some(k)) = (out.next(), out.next(), out.next(), out.next()) else {
             return Err(to_py_err(GearError::Solver("internal error: four out arrays".into())));
         };
         Ok(OutArrays {
-            arrays: out,
+            arrays: [u, v, a, k],
             borrowed: Some(borrowed),
         })
     }
 
-    /// The arrays' memory (u, v, a, k), for the kernel to write.
-    fn slices(&mut self) -> [&mut [f64]; 4] {
+    /// The arrays' memory (u, v, a, k, and t and the mesh force, empty unless given), for the
+    /// kernel to write.
+    fn slices(&mut self) -> [&mut [f64]; 6] {
         if let Some(borrowed) = &mut self.borrowed {
-            return borrowed.each_mut().map(|b| b.as_slice_mut().unwrap_or(&mut []));
+            let mut slices = borrowed.iter_mut().map(|b| b.as_slice_mut().unwrap_or(&mut []));
+            return [(); 6].map(|_| slices.next().unwrap_or(&mut []));
         }
         // SAFETY: the arrays were created by `new` and reach Python only through `into_arrays`,
         // which consumes self; borrowing self mutably keeps these the only slices of them.
-        unsafe { self.arrays.each_ref().map(|a| a.as_slice_mut().unwrap_or(&mut [])) }
+        let [u, v, a, k] = unsafe { self.arrays.each_ref().map(|a| a.as_slice_mut().unwrap_or(&mut [])) };
+        [u, v, a, k, &mut [], &mut []]
     }
 
     fn into_arrays(self) -> [Bound<'py, PyArrayDyn<f64>>; 4] {

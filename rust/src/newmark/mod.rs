@@ -79,6 +79,7 @@ impl From<Scheme> for Method {
 /// Internal steps of `1 / rate` s with an output sample every `substeps` of them.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Grid {
+    fs: f64,
     rate: f64,
     substeps: u64,
 }
@@ -91,9 +92,15 @@ impl Grid {
             return Err(GearError::invalid("substeps", "an integer >= 1"));
         }
         Ok(Grid {
+            fs,
             rate: fs * substeps as f64,
             substeps,
         })
+    }
+
+    /// Output samples per second, as given.
+    pub fn fs(&self) -> f64 {
+        self.fs
     }
 
     /// Internal steps per second.

@@ -75,13 +75,37 @@ pub struct Start {
 }
 
 /// Where a call's samples go: each slice empty (not wanted) or `n_out` rows of one value per
-/// DOF (`k`: one value per sample).
+/// DOF (`k`: one value per sample). The elastic mode can also write the samples' times and the
+/// mesh force (`t`, `mesh_force`: see [`derived_record`]), which need `u`, `v` and `k`.
 #[derive(Debug, Default)]
 pub struct Output<'o> {
     pub u: &'o mut [f64],
     pub v: &'o mut [f64],
     pub a: &'o mut [f64],
     pub k: &'o mut [f64],
+    pub t: &'o mut [f64],
+    pub mesh_force: &'o mut [f64],
+}
+
+/// The record's quantities that follow from the state: the time of output sample `first + i`,
+/// `(first + i) / fs` (s; whole sample indices divided once, so that any chunking gives the same
+/// bits), and the mesh force `k q + c(k) q'` (N), written in that order of operations (no fused
+/// multiply-add) so that it equals the same expression evaluated elementwise by numpy. Both are
+/// one pass over a chunk the kernel has just written, while it is still in cache.
+pub fn derived_record(
+    first: u64,
+    fs: f64,
+    damping: Damping,
+    (u, v, k): (&[f64], &[f64], &[f64]),
+    t: &mut [f64],
+    mesh_force: &mut [f64],
+) {
+    for (i, t) in t.iter_mut().enumerate() {
+        *t = (first + i as u64) as f64 / fs;
+    }
+    for (((force, &u), &v), &k) in mesh_force.iter_mut().zip(u).zip(v).zip(k) {
+        *force = k * u + damping.at(k) * v;
+    }
 }
 
 #[derive(Debug, Clone)]
@@ -303,6 +327,29 @@ impl Integrator {
         };
         let grid = *grid;
         let recording = !out.u.is_empty() || !out.v.is_empty() || !out.a.is_empty();
+        let derived = !out.t.is_empty() || !out.mesh_force.is_empty();
+        if derived {
+            let fits = |len: usize| len == 0 || len == n_out;
+            let complete = [out.u.len(), out.v.len(), out.k.len()].iter().all(|&len| len == n_out);
+            if !matches!(system, System::Elastic { .. })
+                || !complete
+                || !fits(out.t.len())
+                || !fits(out.mesh_force.len())
+            {
+                return Err(GearError::invalid(
+                    "out",
+                    "t and mesh_force for the elastic mode only, with u, v and k recorded, of n values each",
+                ));
+            }
+        }
+        let Output {
+            u: u_out,
+            v: v_out,
+            a: a_out,
+            k: k_out,
+            t: t_out,
+            mesh_force: force_out,
+        } = out;
         match (state, &*system) {
             (State::Elastic { state, a }, System::Elastic { mass, damping }) => {
                 let system = Sdof {
@@ -310,11 +357,12 @@ impl Integrator {
                     damping: *damping,
                     force,
                 };
+                let first_sample = state.position.step / grid.substeps();
                 let out = SdofOutput {
-                    u: out.u,
-                    v: out.v,
-                    a: out.a,
-                    k: out.k,
+                    u: &mut *u_out,
+                    v: &mut *v_out,
+                    a: a_out,
+                    k: &mut *k_out,
                 };
                 let mut next = *state;
                 // One thread when not recording: the end state of overlapped blocks is the last
@@ -361,6 +409,16 @@ impl Integrator {
                     (_, None) => return Err(refused_by_new()),
                 }
                 *state = next;
+                if derived {
+                    derived_record(
+                        first_sample,
+                        grid.fs(),
+                        *damping,
+                        (u_out, v_out, k_out),
+                        t_out,
+                        force_out,
+                    );
+                }
             }
             (State::Ndof { state, known_a }, System::Ndof { .. }) => {
                 let system = ndof_system(system, force)?;
@@ -369,10 +427,10 @@ impl Integrator {
                     next = start_state(stiffness, &system, &grid, next)?;
                 }
                 let out = NdofOutput {
-                    u: out.u,
-                    v: out.v,
-                    a: out.a,
-                    k: out.k,
+                    u: u_out,
+                    v: v_out,
+                    a: a_out,
+                    k: k_out,
                 };
                 match &*stiffness {
                     Stiffness::Rectangular(mesh) => {

@@ -124,6 +124,7 @@ fn run(make: &dyn Fn() -> Integrator, load: Option<&[f64]>, n_out: usize, chunks
             v: &mut v[rows.clone()],
             a: &mut a[rows],
             k: &mut k[done..done + len],
+            ..Default::default()
         };
         // The window of the load the call covers, with one sample of margin after it.
         let window = load.map(|values| SampledLoad {
@@ -415,4 +416,66 @@ fn the_exact_constant_stiffness_run_is_the_damped_oscillator() {
         let reference = F / k + (-s * t).exp() * (x0 * (wd * t).cos() + s * x0 / wd * (wd * t).sin());
         assert!((ui - reference).abs() < 1e-9 * x0, "sample {i}: {ui} vs {reference}");
     }
+}
+
+#[test]
+fn the_derived_record_is_the_sample_times_and_the_mesh_force_in_every_chunk() {
+    let damping = Damping::new(3.0, 2e-6).unwrap();
+    let make = || {
+        Integrator::new(
+            Stiffness::Rectangular(cracked()),
+            System::Elastic { mass: 0.10745, damping },
+            Grid::new(20_000.0, 7).unwrap(),
+            Method::Newmark(Default::default()),
+            1,
+            Load::Constant(vec![967.0]),
+            start(1),
+        )
+        .unwrap()
+    };
+    let n = 300;
+    let mut whole = make();
+    let [mut u, mut v, mut a, mut k, mut t, mut force] = [0; 6].map(|_| vec![0.0; n]);
+    let out = Output {
+        u: &mut u,
+        v: &mut v,
+        a: &mut a,
+        k: &mut k,
+        t: &mut t,
+        mesh_force: &mut force,
+    };
+    whole.advance(n, out, None).unwrap();
+    // The time of sample i is i / fs, the mesh force k q + (c0 + c1 k) q', evaluated here in
+    // the order numpy evaluates the same arrays elementwise.
+    for i in 0..n {
+        assert_eq!(t[i].to_bits(), (i as f64 / 20_000.0).to_bits());
+        let c = 2e-6 * k[i] + 3.0;
+        assert_eq!(force[i].to_bits(), (k[i] * u[i] + c * v[i]).to_bits());
+    }
+    // In chunks: the same bits, the times counted from where each chunk starts.
+    let mut chunked = make();
+    let [mut t2, mut force2] = [0; 2].map(|_| vec![0.0; n]);
+    let mut done = 0;
+    for len in [1, 99, 13, 187] {
+        let out = Output {
+            u: &mut vec![0.0; len],
+            v: &mut vec![0.0; len],
+            a: &mut [],
+            k: &mut vec![0.0; len],
+            t: &mut t2[done..done + len],
+            mesh_force: &mut force2[done..done + len],
+        };
+        chunked.advance(len, out, None).unwrap();
+        done += len;
+    }
+    assert_eq!(bits(&t2), bits(&t));
+    assert_eq!(bits(&force2), bits(&force));
+    // Without u, v and k the derived quantities cannot be formed: refused, state unchanged.
+    let before = chunked.state();
+    let out = Output {
+        t: &mut vec![0.0; 5],
+        ..Default::default()
+    };
+    assert!(chunked.advance(5, out, None).is_err());
+    assert_eq!(chunked.state(), before);
 }
