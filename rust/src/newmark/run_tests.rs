@@ -473,7 +473,7 @@ fn the_derived_record_is_the_sample_times_and_the_mesh_force_in_every_chunk() {
     // Without u, v and k the derived quantities cannot be formed: refused, state unchanged.
     let before = chunked.state();
     let out = Output {
-        t: &mut vec![0.0; 5],
+        t: &mut [0.0; 5],
         ..Default::default()
     };
     assert!(chunked.advance(5, out, None).is_err());
