@@ -20,8 +20,38 @@
 //! linearly at the ends; a position outside `[0, eps]` (rounding at a breakpoint) is clamped.
 //! Cycle 0's previous pair is tooth Z - 1 of each gear, as for the rectangular wave.
 
+use std::any::Any;
+use std::sync::{Arc, Mutex};
+
 use crate::error::{check_finite, check_positive, GearError, Result};
 use crate::mesh_stiffness::Timeline;
+
+/// What an integrator derived from a mesh and keeps for its next call on it (the tables of
+/// `newmark::smooth`): the bindings clone the mesh for every call, and the clones share this.
+/// Values taken from it are the ones the integrator would build again, so whether it finds
+/// them changes no number, only the time.
+#[derive(Debug, Clone, Default)]
+pub struct Kept(Arc<Mutex<Option<Box<dyn Any + Send>>>>);
+
+impl Kept {
+    /// The value kept, if it is a `T` (taken out: a concurrent call builds its own).
+    pub fn take<T: Any + Send>(&self) -> Option<T> {
+        let mut slot = self.0.lock().ok()?;
+        match slot.take()?.downcast::<T>() {
+            Ok(value) => Some(*value),
+            Err(other) => {
+                *slot = Some(other);
+                None
+            }
+        }
+    }
+
+    pub fn put<T: Any + Send>(&self, value: T) {
+        if let Ok(mut slot) = self.0.lock() {
+            *slot = Some(Box::new(value));
+        }
+    }
+}
 
 /// The tooth pairs in contact during one segment (see [`TabulatedMesh::segment_curves`]).
 #[derive(Debug, Clone, Copy)]
@@ -57,8 +87,8 @@ pub struct TabulatedMesh {
     contact_ratio: f64,
     /// Samples per curve.
     samples: usize,
-    /// Position step between samples, mesh periods.
-    ds: f64,
+    /// Samples per mesh period of position: the inverse of their spacing.
+    inv_ds: f64,
     curves: Vec<f64>,
     /// Per curve, per interval between samples: the cubic's coefficients `[a, b, c, d]` in
     /// `((a f + b) f + c) f + d`, f the fraction of the interval.
@@ -66,6 +96,7 @@ pub struct TabulatedMesh {
     n_wheel_classes: usize,
     pinion_class: Vec<usize>,
     wheel_class: Vec<usize>,
+    kept: Kept,
 }
 
 impl TabulatedMesh {
@@ -119,13 +150,19 @@ impl TabulatedMesh {
             inv_period: 1.0 / mesh_period,
             contact_ratio,
             samples,
-            ds: contact_ratio / (samples - 1) as f64,
+            inv_ds: (samples - 1) as f64 / contact_ratio,
             curves,
             cubics,
             n_wheel_classes: n_wheel,
             pinion_class,
             wheel_class,
+            kept: Kept::default(),
         })
+    }
+
+    /// Work kept between integrator calls on this mesh and its clones (see [`Kept`]).
+    pub fn kept(&self) -> &Kept {
+        &self.kept
     }
 
     pub fn mesh_period(&self) -> f64 {
@@ -144,10 +181,11 @@ impl TabulatedMesh {
 
     /// Stiffness of the pair whose curve starts at cubic `curve`, at contact position `s`
     /// (mesh periods), N/m.
-    #[inline]
+    #[inline(always)]
     fn pair_stiffness(&self, curve: usize, s: f64) -> f64 {
         let last = self.samples - 1;
-        let x = (s.clamp(0.0, self.contact_ratio) / self.ds).min(last as f64);
+        // A product, not a division: this runs at every internal step.
+        let x = (s.clamp(0.0, self.contact_ratio) * self.inv_ds).min(last as f64);
         let i = (x as usize).min(last - 1);
         let f = x - i as f64;
         let [a, b, c, d] = self.cubics[curve + i];
@@ -170,12 +208,73 @@ impl TabulatedMesh {
     /// at its start.
     #[inline]
     pub fn stiffness_of(&self, curves: SegmentCurves, t: f64) -> f64 {
-        let tau = t * self.inv_period - curves.cycle;
+        self.stiffness_at_phase(curves, self.phase(curves, t))
+    }
+
+    /// The position `tau = t / T_e - n` (mesh periods) at time `t` within the cycle of
+    /// `curves`: the stiffness of a segment is a function of it alone, the same in every cycle
+    /// whose segment has the same pairs.
+    #[inline]
+    pub fn phase(&self, curves: SegmentCurves, t: f64) -> f64 {
+        t * self.inv_period - curves.cycle
+    }
+
+    /// The mesh stiffness at position `tau` of the cycle of `curves` (see [`Self::phase`]), N/m.
+    #[inline(always)]
+    pub fn stiffness_at_phase(&self, curves: SegmentCurves, tau: f64) -> f64 {
         let entering = self.pair_stiffness(curves.entering, tau);
         match curves.leaving {
             Some(leaving) => self.pair_stiffness(leaving, tau + 1.0) + entering,
             None => entering,
         }
+    }
+
+    /// The stiffness over the steps `j = 1, 2, ..` from position `tau0` in steps of `dtau`, as
+    /// one cubic in j, `((c[0] j + c[1]) j + c[2]) j + c[3]`, and the number of steps (at least
+    /// one, at most `max_steps`) that end before either pair's curve reaches its next sample,
+    /// over which it holds: a step then costs three multiply-adds instead of two lookups.
+    pub fn local_cubic(&self, curves: SegmentCurves, tau0: f64, dtau: f64, max_steps: u64) -> ([f64; 4], u64) {
+        let mut cubic = [0.0; 4];
+        let mut steps = max_steps;
+        for (curve, offset) in [(Some(curves.entering), 0.0), (curves.leaving, 1.0)] {
+            let Some(curve) = curve else { continue };
+            let last = self.samples - 1;
+            let dx = dtau * self.inv_ds;
+            // The interval of the first step's end, and the fraction within it at j = 0.
+            let x1 = ((tau0 + dtau + offset).clamp(0.0, self.contact_ratio) * self.inv_ds).min(last as f64);
+            let i = (x1 as usize).min(last - 1);
+            let f0 = (tau0 + offset).clamp(0.0, self.contact_ratio) * self.inv_ds - i as f64;
+            if i + 1 < last {
+                let before_next = ((1.0 - f0) / dx) as u64;
+                steps = steps.min(before_next.max(1));
+            }
+            let [a, b, c, d] = self.cubics[curve + i];
+            // p(f0 + j dx) expanded in powers of j.
+            cubic[0] += a * dx * dx * dx;
+            cubic[1] += (3.0 * a * f0 + b) * dx * dx;
+            cubic[2] += ((3.0 * a * f0 + 2.0 * b) * f0 + c) * dx;
+            cubic[3] += ((a * f0 + b) * f0 + c) * f0 + d;
+        }
+        (cubic, steps)
+    }
+
+    /// The positions `tau` over which the segment of `curves` lasts: `[0, eps - 1]` for a
+    /// double contact, `[eps - 1, 1]` for a single one.
+    pub fn phase_range(&self, curves: SegmentCurves) -> (f64, f64) {
+        match curves.leaving {
+            Some(_) => (0.0, self.contact_ratio - 1.0),
+            None => (self.contact_ratio - 1.0, 1.0),
+        }
+    }
+
+    /// What makes two segments' stiffness the same function of the position: their curves.
+    pub fn pairs(curves: SegmentCurves) -> (usize, Option<usize>) {
+        (curves.entering, curves.leaving)
+    }
+
+    /// Curve samples per unit of position (the inverse of their spacing, mesh periods).
+    pub fn samples_per_period(&self) -> f64 {
+        self.inv_ds
     }
 
     /// The mesh stiffness at time `t` with segment `j` in force, N/m (see [`Self::stiffness_of`]).

@@ -13,95 +13,289 @@
 //! u1 = u~ + beta h^2 a1                    v1 = v~ + gamma h a1
 //! ```
 //!
-//! one division per step. The acceleration is carried: it satisfies the equation of motion at
-//! the step's start with that time's k, so the scheme is the trapezoidal rule of the linear
-//! time-varying system, second order while k is smooth. At a breakpoint the step that ends
-//! there uses the left limit of k (the old segment), and the acceleration is then recomputed
-//! with the right limit, `a = (F - c v - k u) / m`: the jump costs no order.
+//! The acceleration a1 satisfies the equation of motion at the step's end with that time's k
+//! (`m a1 + c1 v1 + k1 u1 = F1`, expand u1 and v1), so it is not state: the scheme is the
+//! trapezoidal rule of the linear time-varying system, second order while k is smooth, and a
+//! step is an affine map of (u, v) whose coefficients depend on k at its two ends only
+//! ([`Law::step`]). They are formed off the chain that carries the state from step to step
+//! (the division among them), which then costs two dependent multiply-adds per step. At a
+//! breakpoint the step that ends there uses the left limit of k (the old segment) and the next
+//! one starts from the right limit: the jump costs no order. The state being (u, v) alone, a
+//! run cut into chunks is one run bit for bit, except where the steps are taken one by one
+//! under a constant load (too few substeps for the tables below): that loop carries its
+//! acceleration, which a chunk recomputes from the equation of motion, equal to rounding.
 //!
-//! The stepper counts segments itself: `drive` calls `set_stiffness` once per segment entered,
-//! in order, so the k it passes (the level at the segment's start) is not needed.
+//! Under a constant load the `substeps` steps from one output sample to the next (a stride)
+//! are a map that depends only on where the stride starts within its segment, `tau = t / T_e -
+//! n`, and on the segment's pair curves, the same in every cycle. [`StrideTable`] composes the
+//! steps once per pair of curves (a pass over one segment) into the stride maps at nodes
+//! `tau_i` a few steps apart and interpolates between them by cubics (Lagrange, 4 nodes), so a
+//! stride costs one interpolated map however many steps it stands for; the `q`-step blocks
+//! between nodes are interpolated likewise for the strides a breakpoint cuts. The maps are smooth in
+//! tau as k is ([`strides`]), and the nodes lie 1/64 of the curves' sample spacing apart (or one step): the tests bound the
+//! difference from the steps at 2e-13 of the static deflection. Strides that
+//! hold a breakpoint, and runs under a sampled load, take the steps one by one.
+
+use std::collections::HashMap;
 
 use super::sdof::{Sdof, SdofOutput, SdofState};
-use super::{drive, Grid, Recorder, Scheme, Stepper};
+use super::{cpu_has_fma, drive, Fused, Grid, MulAdd, Plain, Recorder, Scheme, Stepper};
 use crate::error::{check_positive, GearError, Result};
+use crate::force::Force;
 use crate::tabulated_mesh::{SegmentCurves, TabulatedMesh};
+
+mod strides;
+
+use strides::{Law, StridePlan, StrideTable, StrideTables};
 
 struct SmoothStepper<'s, 'o> {
     system: &'s Sdof<'s>,
     mesh: &'s TabulatedMesh,
-    scheme: Scheme,
+    law: Law,
+    h: f64,
+    dtau: f64,
+    substeps: u64,
     segment: u64,
     curves: SegmentCurves,
     u: f64,
     v: f64,
-    a: f64,
+    /// The stiffness at the current time, in the segment in force.
     k: f64,
+    tables: Option<StrideTables>,
+    fused: bool,
     out: SdofOutput<'o>,
 }
 
 impl SmoothStepper<'_, '_> {
+    /// Regular steps from internal step `from` to `to` within the current segment.
     #[inline(always)]
-    fn step_to(&mut self, t1: f64, h: f64) {
-        let Scheme { gamma, beta } = self.scheme;
-        let k = self.mesh.stiffness_of(self.curves, t1);
-        let c = self.system.damping.at(k);
-        let m = self.system.mass;
-        let hh = h * h;
-        let u_pred = self.u + h * self.v + hh * (0.5 - beta) * self.a;
-        let v_pred = self.v + h * (1.0 - gamma) * self.a;
-        let a = (self.system.force.scalar(t1) - c * v_pred - k * u_pred) / (m + gamma * h * c + beta * hh * k);
-        self.u = u_pred + beta * hh * a;
-        self.v = v_pred + gamma * h * a;
-        self.a = a;
-        self.k = k;
+    fn steps(&mut self, grid: &Grid, from: u64, to: u64) {
+        let (mesh, curves, law, h) = (self.mesh, self.curves, self.law, self.h);
+        let origin = mesh.phase(curves, 0.0);
+        let (mut u, mut v, mut k0) = (self.u, self.v, self.k);
+        match self.system.force {
+            Force::Constant(f) => {
+                let f = f[0];
+                let mut s0 = from;
+                while s0 < to {
+                    let (c, steps) = mesh.local_cubic(curves, s0 as f64 * self.dtau + origin, self.dtau, to - s0);
+                    for j in 1..=steps {
+                        let x = j as f64;
+                        let k1 = ((c[0] * x + c[1]) * x + c[2]) * x + c[3];
+                        (u, v) = law.step(h, k0, k1, f, f).apply(u, v);
+                        k0 = k1;
+                    }
+                    s0 += steps;
+                }
+            }
+            force => {
+                let mut f0 = force.scalar(grid.time(from));
+                for s in from + 1..=to {
+                    let t = grid.time(s);
+                    let (k1, f1) = (mesh.stiffness_of(curves, t), force.scalar(t));
+                    (u, v) = law.step(h, k0, k1, f0, f1).apply(u, v);
+                    (k0, f0) = (k1, f1);
+                }
+            }
+        }
+        (self.u, self.v, self.k) = (u, v, k0);
     }
 
-    /// Take the stiffness of the current segment at `t` and the acceleration it implies.
-    fn restart(&mut self, t: f64) -> Result<()> {
-        let k = self.mesh.stiffness_of(self.curves, t);
+    /// The steps from `from` to `to` under the constant load `f`, each sample between them
+    /// recorded as it is passed: the textbook step (fewer operations than the map of
+    /// [`Law::step`] where each step has its own), its acceleration carried within the loop,
+    /// k recorded as the local cubic gives it (the mesh's lookup to rounding).
+    fn every_step(&mut self, f: f64, from: u64, to: u64, recorder: &mut Recorder) {
+        if self.fused {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `fused` is set only where the CPU reports FMA.
+            unsafe {
+                every_step_fma(self, f, from, to, recorder)
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            unreachable!()
+        } else {
+            every_step::<Plain>(self, f, from, to, recorder)
+        }
+    }
+
+    /// The table of the current segment's curves, built when first needed; None where the
+    /// segment is too short for one or the run has none.
+    fn table(&mut self) -> Option<&StrideTable> {
+        let tables = self.tables.as_mut()?;
+        let (law, mesh, curves, plan) = (&self.law, self.mesh, self.curves, &tables.plan);
+        tables
+            .built
+            .entry(TabulatedMesh::pairs(curves))
+            .or_insert_with(|| StrideTable::build(law, mesh, curves, plan))
+            .as_ref()
+    }
+
+    /// The steps from `from` to `to` (fewer than a stride), as interpolated blocks of `q` steps
+    /// where the segment has a table, then the rest one by one.
+    fn part_of_stride(&mut self, grid: &Grid, from: u64, to: u64) {
+        // Blocks of a step or three cost more interpolated than stepped.
+        let q = match self.tables.as_ref() {
+            Some(tables) if tables.plan.q >= 4 => tables.plan.q,
+            _ => u64::MAX,
+        };
+        let mut p = from;
+        if to - from >= q {
+            let (mesh, curves) = (self.mesh, self.curves);
+            let (mut u, mut v) = (self.u, self.v);
+            if let Some(table) = self.table() {
+                while p + q <= to {
+                    (u, v) = table.block(mesh.phase(curves, grid.time(p))).apply(u, v);
+                    p += q;
+                }
+            }
+            if p > from {
+                (self.u, self.v) = (u, v);
+                self.k = mesh.stiffness_of(curves, grid.time(p));
+            }
+        }
+        self.steps(grid, p, to);
+    }
+
+    fn check_stiffness(&self, t: f64) -> Result<()> {
+        let k = self.k;
         if !(k.is_finite() && k >= 0.0) {
             return Err(GearError::invalid(
                 "stiffness",
                 format!("finite values >= 0, got {k} at t = {t} s"),
             ));
         }
-        self.k = k;
-        self.a = (self.system.force.scalar(t) - self.system.damping.at(k) * self.v - k * self.u) / self.system.mass;
         Ok(())
     }
+}
+
+/// The loop of [`SmoothStepper::every_step`]: k from the local cubic of the pair curves, the
+/// reciprocal of the effective mass off the chain that carries (u, v, a).
+#[inline(always)]
+fn every_step<A: MulAdd>(stepper: &mut SmoothStepper, f: f64, from: u64, to: u64, recorder: &mut Recorder) {
+    let (mesh, curves, law, h, dtau) = (stepper.mesh, stepper.curves, stepper.law, stepper.h, stepper.dtau);
+    let origin = mesh.phase(curves, 0.0);
+    let (mut u, mut v, mut k1) = (stepper.u, stepper.v, stepper.k);
+    let mut a = law.acceleration(k1, u, v, f);
+    let Law {
+        mass: m,
+        damping,
+        gamma,
+        beta,
+    } = law;
+    let (hh, gh) = (h * h, gamma * h);
+    let (bhh, cu, cv) = (beta * hh, hh * (0.5 - beta), h * (1.0 - gamma));
+    // D = m + gamma h c(k) + beta h^2 k = d0 + d1 k.
+    let (d0, d1) = (m + gh * damping.constant, gh * damping.proportional + bhh);
+    let out = &mut stepper.out;
+    let mut next = recorder.next_before(to).unwrap_or(u64::MAX);
+    let mut s0 = from;
+    while s0 < to {
+        let (c, steps) = mesh.local_cubic(curves, s0 as f64 * dtau + origin, dtau, to - s0);
+        for j in 1..=steps {
+            let x = j as f64;
+            k1 = A::mul_add(A::mul_add(A::mul_add(c[0], x, c[1]), x, c[2]), x, c[3]);
+            let c1 = damping.at(k1);
+            let r = 1.0 / A::mul_add(d1, k1, d0);
+            let u_pred = A::mul_add(cu, a, A::mul_add(h, v, u));
+            let v_pred = A::mul_add(cv, a, v);
+            a = A::mul_add(-k1, u_pred, A::mul_add(-c1, v_pred, f)) * r;
+            u = A::mul_add(bhh, a, u_pred);
+            v = A::mul_add(gh, a, v_pred);
+            if s0 + j == next {
+                let i = recorder.index;
+                for (slice, value) in [(&mut *out.u, u), (&mut *out.v, v), (&mut *out.a, a), (&mut *out.k, k1)] {
+                    if let Some(x) = slice.get_mut(i) {
+                        *x = value;
+                    }
+                }
+                recorder.advance(1);
+                next = recorder.next_before(to).unwrap_or(u64::MAX);
+            }
+        }
+        s0 += steps;
+    }
+    (stepper.u, stepper.v, stepper.k) = (u, v, k1);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma")]
+unsafe fn every_step_fma(stepper: &mut SmoothStepper, f: f64, from: u64, to: u64, recorder: &mut Recorder) {
+    every_step::<Fused>(stepper, f, from, to, recorder)
 }
 
 impl Stepper for SmoothStepper<'_, '_> {
     fn set_stiffness(&mut self, _k: f64, t: f64) -> Result<()> {
         self.segment += 1;
         self.curves = self.mesh.segment_curves(self.segment);
-        self.restart(t)
+        self.k = self.mesh.stiffness_of(self.curves, t);
+        self.check_stiffness(t)
     }
 
     fn regular_steps(&mut self, grid: &Grid, from: u64, to: u64, recorder: &mut Recorder) {
-        let h = grid.step_length();
-        for s in from + 1..=to {
-            let t = grid.time(s);
-            self.step_to(t, h);
-            if s < to && recorder.next_before(to) == Some(s) {
-                self.record(recorder.index, t);
+        if self.tables.is_none() {
+            if let Force::Constant(f) = self.system.force {
+                self.every_step(f[0], from, to, recorder);
+                return;
+            }
+            for s in from + 1..=to {
+                self.steps(grid, s - 1, s);
+                if s < to && recorder.next_before(to) == Some(s) {
+                    self.record(recorder.index, grid.time(s));
+                    recorder.advance(1);
+                }
+            }
+            return;
+        }
+        let sub = self.substeps;
+        let mut p = from;
+        while p < to {
+            // Samples lie on the multiples of `substeps` (the run starts on one).
+            let boundary = (p / sub + 1) * sub;
+            let stride = if boundary - p == sub && boundary <= to {
+                let (mesh, curves, t) = (self.mesh, self.curves, grid.time(p));
+                self.table().map(|table| table.stride(mesh.phase(curves, t)))
+            } else {
+                None
+            };
+            match stride {
+                Some(map) => {
+                    (self.u, self.v) = map.apply(self.u, self.v);
+                    self.k = self.mesh.stiffness_of(self.curves, grid.time(boundary));
+                    p = boundary;
+                }
+                None => {
+                    let stop = boundary.min(to);
+                    self.part_of_stride(grid, p, stop);
+                    p = stop;
+                }
+            }
+            if p < to && recorder.next_before(to) == Some(p) {
+                self.record(recorder.index, grid.time(p));
                 recorder.advance(1);
             }
         }
     }
 
     fn step_between(&mut self, t0: f64, t1: f64) -> Result<()> {
-        self.step_to(t1, t1 - t0);
+        let force = self.system.force;
+        let k1 = self.mesh.stiffness_of(self.curves, t1);
+        let map = self.law.step(t1 - t0, self.k, k1, force.scalar(t0), force.scalar(t1));
+        (self.u, self.v) = map.apply(self.u, self.v);
+        self.k = k1;
         Ok(())
     }
 
-    fn record(&mut self, index: usize, _t: f64) {
+    fn record(&mut self, index: usize, t: f64) {
+        // k as the mesh gives it at t (the steps may have followed its local cubic, equal to
+        // rounding), the value every integrator of this mesh records.
+        let k = self.mesh.stiffness_of(self.curves, t);
+        let a = self.law.acceleration(k, self.u, self.v, self.system.force.scalar(t));
         for (slice, value) in [
             (&mut *self.out.u, self.u),
             (&mut *self.out.v, self.v),
-            (&mut *self.out.a, self.a),
-            (&mut *self.out.k, self.k),
+            (&mut *self.out.a, a),
+            (&mut *self.out.k, k),
         ] {
             if let Some(x) = slice.get_mut(index) {
                 *x = value;
@@ -112,10 +306,9 @@ impl Stepper for SmoothStepper<'_, '_> {
 
 /// Integrate `system` over `n_out` output samples from `state` (advanced to the end), with
 /// the stiffness of `mesh` followed within each segment. Samples as in
-/// [`super::sdof::integrate`]: the start state and every `grid.substeps()` steps after it. A
-/// run cut into chunks gives the numbers of one run to rounding, not bit for bit: each chunk
-/// recomputes the acceleration from the equation of motion, which the carried one equals to
-/// rounding.
+/// [`super::sdof::integrate`]: the start state and every `grid.substeps()` steps after it; a
+/// run cut into chunks gives the numbers of one run, bit for bit where strides are tabulated
+/// (module notes).
 pub fn integrate(
     system: &Sdof,
     scheme: Scheme,
@@ -124,6 +317,21 @@ pub fn integrate(
     state: &mut SdofState,
     n_out: usize,
     out: SdofOutput,
+) -> Result<()> {
+    integrate_with(system, scheme, mesh, grid, state, n_out, out, true)
+}
+
+/// [`integrate`], with the strides tabulated (where they pay) or stepped one by one.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn integrate_with(
+    system: &Sdof,
+    scheme: Scheme,
+    mesh: &TabulatedMesh,
+    grid: &Grid,
+    state: &mut SdofState,
+    n_out: usize,
+    out: SdofOutput,
+    tabulate: bool,
 ) -> Result<()> {
     check_positive("m", system.mass)?;
     for (name, slice) in [("u", &out.u), ("v", &out.v), ("a", &out.a), ("k", &out.k)] {
@@ -138,20 +346,46 @@ pub fn integrate(
     let t_end = grid.time(state.position.step + n_out as u64 * grid.substeps());
     system.force.validate(1, t0, t_end)?;
     let mut position = state.position;
+    let curves = mesh.segment_curves(position.segment);
+    let Scheme { gamma, beta } = scheme;
+    let law = Law {
+        mass: system.mass,
+        damping: system.damping,
+        gamma,
+        beta,
+    };
+    let tables = match system.force {
+        Force::Constant(f) if tabulate => StridePlan::new(mesh, grid, f[0]).map(|plan| {
+            let kept = mesh.kept().take::<StrideTables>();
+            kept.filter(|t| t.plan == plan && t.law == law).unwrap_or(StrideTables {
+                plan,
+                law,
+                built: HashMap::new(),
+            })
+        }),
+        _ => None,
+    };
     let mut stepper = SmoothStepper {
         system,
         mesh,
-        scheme,
+        law,
+        h: grid.step_length(),
+        dtau: grid.step_length() / mesh.mesh_period(),
+        substeps: grid.substeps(),
         segment: position.segment,
-        curves: mesh.segment_curves(position.segment),
+        curves,
         u: state.u,
         v: state.v,
-        a: 0.0,
-        k: 0.0,
+        k: mesh.stiffness_of(curves, t0),
+        tables,
+        fused: cpu_has_fma(),
         out,
     };
-    stepper.restart(t0)?;
+    stepper.check_stiffness(t0)?;
     drive(&mut stepper, mesh, grid, &mut position, n_out)?;
+    if let Some(tables) = stepper.tables.take() {
+        mesh.kept().put(tables);
+    }
     *state = SdofState {
         position,
         u: stepper.u,
@@ -261,7 +495,7 @@ mod tests {
     #[test]
     fn a_run_cut_into_chunks_is_one_run() {
         let mesh = TabulatedMesh::new(1.656, TE, 101, arched(1.656, 101), vec![0], vec![0]).unwrap();
-        let grid = Grid::new(20_000.0, 37).unwrap();
+        let grid = Grid::new(20_000.0, 100).unwrap();
         let whole = run(&mesh, grid, 300);
         let force = [F];
         let system = system(&force);
@@ -274,10 +508,84 @@ mod tests {
             };
             integrate(&system, Scheme::default(), &mesh, &grid, &mut state, b - a, out).unwrap();
         }
-        // Each chunk restarts from the acceleration of the equation of motion, which the
-        // carried one equals to rounding.
+        // The state is (u, v) alone, and a stride is tabulated or stepped by where it lies.
+        assert_eq!(whole, parts);
+        // Stepped one by one (too few substeps for tables) the loop carries its acceleration,
+        // which a chunk's start recomputes from the equation of motion: equal to rounding.
+        let grid = Grid::new(200_000.0, 4).unwrap();
+        let whole = run(&mesh, grid, 3000);
+        let mut state = SdofState::new(&mesh, &grid, 0, F / mesh.stiffness_in(0, 0.0), 0.0).unwrap();
+        let mut parts = vec![0.0; 3000];
+        for (a, b) in [(0usize, 1113usize), (1113, 1114), (1114, 3000)] {
+            let out = SdofOutput {
+                u: &mut parts[a..b],
+                ..Default::default()
+            };
+            integrate(&system, Scheme::default(), &mesh, &grid, &mut state, b - a, out).unwrap();
+        }
         for (x, y) in whole.iter().zip(&parts) {
             assert!((x - y).abs() < 1e-12 * F / 3e7, "{x} vs {y}");
+        }
+    }
+
+    /// The run of `mesh` from the static state, with its strides tabulated or stepped.
+    fn run_with(mesh: &TabulatedMesh, grid: Grid, n_out: usize, tabulate: bool) -> Vec<f64> {
+        let force = [F];
+        let system = system(&force);
+        let k0 = mesh.stiffness_in(0, 0.0);
+        let mut state = SdofState::new(mesh, &grid, 0, F / k0, 0.0).unwrap();
+        let mut q = vec![0.0; n_out];
+        let out = SdofOutput {
+            u: &mut q,
+            ..Default::default()
+        };
+        integrate_with(
+            &system,
+            Scheme::default(),
+            mesh,
+            &grid,
+            &mut state,
+            n_out,
+            out,
+            tabulate,
+        )
+        .unwrap();
+        q
+    }
+
+    fn largest_difference(a: &[f64], b: &[f64]) -> f64 {
+        a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn tabulated_strides_are_the_steps_they_stand_for() {
+        let eps = 1.656;
+        // A healthy mesh, and one with a weakened pinion tooth: its pairs have their own tables.
+        let mut curves = arched(eps, 257);
+        curves.extend(arched(eps, 257).iter().map(|k| 0.7 * k));
+        let mut pinion = vec![0; 22];
+        pinion[3] = 1;
+        let meshes = [
+            TabulatedMesh::new(eps, TE, 257, arched(eps, 257), vec![0], vec![0]).unwrap(),
+            TabulatedMesh::new(eps, TE, 257, curves, pinion, vec![0; 44]).unwrap(),
+        ];
+        let scale = F / 4.98e7;
+        for mesh in &meshes {
+            // The defaults of simulate (a mesh period of 99.2 samples), a grid on which it is a
+            // whole number of samples, and a coarse one.
+            for (fs, substeps) in [(20_000.0, 570), (100.0 / TE, 189), (10_000.0, 400)] {
+                let grid = Grid::new(fs, substeps).unwrap();
+                assert!(StridePlan::new(mesh, &grid, F).is_some());
+                let n_out = (30.0 * TE * fs) as usize;
+                let stepped = run_with(mesh, grid, n_out, false);
+                let tabulated = run_with(mesh, grid, n_out, true);
+                let error = largest_difference(&stepped, &tabulated) / scale;
+                eprintln!("fs {fs} substeps {substeps}: {error:e}");
+                assert!(
+                    error < 2e-13,
+                    "fs {fs}, substeps {substeps}: {error:e} of the static deflection"
+                );
+            }
         }
     }
 

@@ -727,7 +727,8 @@ mod tests {
             u: &mut q,
             ..Default::default()
         };
-        smooth::integrate(&elastic, Scheme::default(), &mesh, &grid, &mut one, n_out, out).unwrap();
+        // The one-DOF steps one by one, as this integrator does (not its tabulated strides).
+        smooth::integrate_with(&elastic, Scheme::default(), &mesh, &grid, &mut one, n_out, out, false).unwrap();
         let scale = f / 4.98e7;
         let error = (0..n_out)
             .map(|i| (R1 * angles[2 * i] + R2 * angles[2 * i + 1] - q[i]).abs())
