@@ -15,11 +15,15 @@ and the geometric defects of :mod:`gearcore.model.tooth_defects` change the toot
 
 The integrals are evaluated once per distinct tooth, on ``samples`` contact positions, and the
 Rust core interpolates the tabulated pair curves at every integration step
-(``_gearcore.TabulatedMesh``).
+(``_gearcore.TabulatedMesh``). The curves depend on the geometry and the defects only, not on
+the run: each is computed once per model and kept (a model is a frozen value, so equal models
+share them), and the mean, largest and smallest mesh stiffness are those of the tabulated
+mesh the integrator follows, read from it over one cycle.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Iterable, Optional, Sequence
@@ -104,6 +108,13 @@ class PotentialEnergyStiffness:
     def tooth(self, gear: str) -> Tooth:
         """The tooth of the pinion or the wheel."""
         _validate.choice("gear", gear, ("pinion", "wheel"))
+        return self._teeth[gear]
+
+    @functools.cached_property
+    def _teeth(self) -> dict[str, Tooth]:
+        return {gear: self._make_tooth(gear) for gear in ("pinion", "wheel")}
+
+    def _make_tooth(self, gear: str) -> Tooth:
         z = self.pair.z1 if gear == "pinion" else self.pair.z2
         geometry = Tooth(z, self.pair.module, math.radians(self.pair.pressure_angle), self.pair.face_width,
                          self.addendum, self.dedendum, None, self.root)
@@ -111,14 +122,18 @@ class PotentialEnergyStiffness:
         return Tooth(z, geometry.module, geometry.pressure_angle, geometry.face_width, self.addendum,
                      self.dedendum, bore, self.root)
 
-    def _path(self) -> tuple[float, float, float]:
-        """(l_A, path length, C sin alpha0): start of contact on the pinion's line of action and
-        the path's length, m."""
+    @functools.cached_property
+    def _path_lengths(self) -> tuple[float, float, float]:
         p, w = self.tooth("pinion"), self.tooth("wheel")
         along = (p.pitch_radius + w.pitch_radius) * math.sin(p.pressure_angle)
         l_end = math.sqrt(p.tip_radius**2 - p.base_radius**2)
         l_start = along - math.sqrt(w.tip_radius**2 - w.base_radius**2)
         return l_start, l_end - l_start, along
+
+    def _path(self) -> tuple[float, float, float]:
+        """(l_A, path length, C sin alpha0): start of contact on the pinion's line of action and
+        the path's length, m."""
+        return self._path_lengths
 
     @property
     def base_pitch(self) -> float:
@@ -194,20 +209,25 @@ class PotentialEnergyStiffness:
         k = self.pair_curve(tau) + np.where(tau < eps - 1.0, self.pair_curve(np.minimum(tau + 1.0, eps)), 0.0)
         return tau, k
 
+    def _cycle_of_mesh(self) -> np.ndarray:
+        """The healthy mesh stiffness at 4000 positions over a cycle as the integrator follows
+        it (the tabulated curve, interpolated), N/m."""
+        return _healthy_cycle(self)
+
     @property
     def mean(self) -> float:
-        """Mean healthy mesh stiffness over a cycle, N/m."""
-        return float(np.mean(self.cycle(4000)[1]))
+        """Mean healthy mesh stiffness over a cycle, N/m (of the tabulated mesh)."""
+        return float(np.mean(self._cycle_of_mesh()))
 
     @property
     def k_max(self) -> float:
-        """Largest healthy mesh stiffness (double contact), N/m."""
-        return float(np.max(self.cycle(4000)[1]))
+        """Largest healthy mesh stiffness (double contact), N/m (of the tabulated mesh)."""
+        return float(np.max(self._cycle_of_mesh()))
 
     @property
     def k_min(self) -> float:
-        """Smallest healthy mesh stiffness (single contact), N/m."""
-        return float(np.min(self.cycle(4000)[1]))
+        """Smallest healthy mesh stiffness (single contact), N/m (of the tabulated mesh)."""
+        return float(np.min(self._cycle_of_mesh()))
 
     def timeline(self, pair: GearPair, speed_rpm: float, defects: Iterable[object] = ()) -> _gearcore.TabulatedMesh:
         """The stiffness over time for a pinion speed in rpm, with the defects applied: the
@@ -238,7 +258,32 @@ class PotentialEnergyStiffness:
                              for ds, f in zip(per_tooth[gear], factors[gear])]
             first = {c: i for i, c in reversed(list(enumerate(classes[gear])))}
             keys[gear] = [(per_tooth[gear][first[c]], factors[gear][first[c]]) for c in range(len(seen))]
-        curves = np.array([f_p * f_w * self.pair_curve(None, d_p, d_w)
+        curves = np.array([f_p * f_w * _kept_pair_curve(self, tuple(d_p), tuple(d_w))
                            for d_p, f_p in keys["pinion"] for d_w, f_w in keys["wheel"]])
         return _gearcore.TabulatedMesh(self.contact_ratio, period, np.ascontiguousarray(curves),
                                        classes["pinion"], classes["wheel"])
+
+
+@functools.lru_cache(maxsize=64)
+def _pair_curve(model: PotentialEnergyStiffness, pinion_defects: tuple, wheel_defects: tuple) -> np.ndarray:
+    """The tabulated pair curve of a model and its two teeth's geometric defects, computed once
+    (models and defects are frozen values) and kept read-only."""
+    curve = model.pair_curve(None, pinion_defects, wheel_defects)
+    curve.setflags(write=False)
+    return curve
+
+
+def _kept_pair_curve(model: PotentialEnergyStiffness, pinion_defects: tuple, wheel_defects: tuple) -> np.ndarray:
+    try:
+        hash((model, pinion_defects, wheel_defects))
+    except TypeError:  # a defect of a user's own class that is not a frozen value
+        return model.pair_curve(None, pinion_defects, wheel_defects)
+    return _pair_curve(model, pinion_defects, wheel_defects)
+
+
+@functools.lru_cache(maxsize=64)
+def _healthy_cycle(model: PotentialEnergyStiffness) -> np.ndarray:
+    mesh = _gearcore.TabulatedMesh(model.contact_ratio, 1.0, _pair_curve(model, (), ())[None, :], [0], [0])
+    k = mesh.stiffness_at(np.linspace(0.0, 1.0, 4000, endpoint=False))
+    k.setflags(write=False)
+    return k

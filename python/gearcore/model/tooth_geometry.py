@@ -34,6 +34,7 @@ returns the area and second moment of each section, so the defects live elsewher
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any, Callable, Optional
@@ -102,7 +103,7 @@ class Tooth:
         beta = self.alpha2 - involute(phi)
         return r * np.cos(beta), r * np.sin(beta)
 
-    @property
+    @functools.cached_property
     def start(self) -> tuple[float, float, float]:
         """(x0, h0, r0): where the beam is fixed, and the radius of the root used by the
         fillet-foundation term. ``"base_circle"`` (Tian 2004; Chaari et al. 2009) fixes it at
@@ -126,12 +127,16 @@ class Tooth:
         x, h = self.flank(r)
         return x, h, np.tan(phi) - self.alpha2
 
-    def profile(self, x: np.ndarray) -> np.ndarray:
-        """Half-thickness h(x) of the intact tooth at centre-line positions x >= x0, m."""
+    @functools.cached_property
+    def _flank_table(self) -> tuple[np.ndarray, np.ndarray]:
         r_start = max(self.base_radius, self.root_radius)
         # Radii crowded near the start of the involute, where h(x) bends most.
         radii = r_start + (self.tip_radius - r_start) * np.linspace(0.0, 1.0, 4001) ** 2
-        xs, hs = self.flank(radii)
+        return self.flank(radii)
+
+    def profile(self, x: np.ndarray) -> np.ndarray:
+        """Half-thickness h(x) of the intact tooth at centre-line positions x >= x0, m."""
+        xs, hs = self._flank_table
         # Below the involute (the straight root flank) the thickness is the base circle's.
         return np.where(x < xs[0], hs[0], np.interp(x, xs, hs))
 
