@@ -46,7 +46,7 @@ use crate::tabulated_mesh::{SegmentCurves, TabulatedMesh};
 
 mod strides;
 
-use strides::{Law, StridePlan, StrideTable, StrideTables};
+use strides::{Law, StridePlan, StrideTable, StrideTables, LONG};
 
 struct SmoothStepper<'s, 'o> {
     system: &'s Sdof<'s>,
@@ -131,8 +131,8 @@ impl SmoothStepper<'_, '_> {
             .as_ref()
     }
 
-    /// The steps from `from` to `to` (fewer than a stride), as interpolated blocks of `q` steps
-    /// where the segment has a table, then the rest one by one.
+    /// The steps from `from` to `to` (fewer than a stride), as interpolated runs of [`LONG`]
+    /// blocks and blocks of `q` steps where the segment has a table, then the rest one by one.
     fn part_of_stride(&mut self, grid: &Grid, from: u64, to: u64) {
         // Blocks of a step or three cost more interpolated than stepped.
         let q = match self.tables.as_ref() {
@@ -144,6 +144,14 @@ impl SmoothStepper<'_, '_> {
             let (mesh, curves) = (self.mesh, self.curves);
             let (mut u, mut v) = (self.u, self.v);
             if let Some(table) = self.table() {
+                let long = LONG as u64 * q;
+                while p + long <= to {
+                    let Some(map) = table.long_block(mesh.phase(curves, grid.time(p))) else {
+                        break;
+                    };
+                    (u, v) = map.apply(u, v);
+                    p += long;
+                }
                 while p + q <= to {
                     (u, v) = table.block(mesh.phase(curves, grid.time(p))).apply(u, v);
                     p += q;

@@ -152,7 +152,12 @@ pub(super) struct StrideTable {
     pub(super) inv_spacing: f64,
     pub(super) nodes: Vec<Map2>,
     pub(super) blocks: Vec<Map2>,
+    /// Runs of [`LONG`] blocks from every node (empty when the segment is too short).
+    pub(super) long_blocks: Vec<Map2>,
 }
+
+/// Blocks in a long run: a stride cut by a breakpoint takes them first, then single blocks.
+pub(super) const LONG: usize = 16;
 
 impl StrideTable {
     /// Steps once over the segment: blocks of `q` steps from each node and the first `e` steps
@@ -242,7 +247,11 @@ impl StrideTable {
         // r's binary digits composed in order (log2 r products per node, not r).
         let mut nodes = vec![Map2::IDENTITY; last + 1];
         let (mut runs, mut width, mut done, mut digits) = (blocks.clone(), 1usize, 0usize, r);
+        let mut long_blocks = Vec::new();
         loop {
+            if width == LONG {
+                long_blocks = runs.clone();
+            }
             if digits & 1 == 1 {
                 for (i, node) in nodes.iter_mut().enumerate() {
                     *node = node.then(&runs[i + done]);
@@ -258,6 +267,19 @@ impl StrideTable {
                 .collect();
             width *= 2;
         }
+        // r < 16: the doubling stopped short of long runs; build them on.
+        while width < LONG && runs.len() > width + 3 {
+            runs = (0..runs.len() - width)
+                .map(|j| runs[j].then(&runs[j + width]))
+                .collect();
+            width *= 2;
+            if width == LONG {
+                long_blocks = runs.clone();
+            }
+        }
+        if long_blocks.len() < 4 {
+            long_blocks.clear();
+        }
         for (i, node) in nodes.iter_mut().enumerate() {
             *node = node.then(&heads[i + r as usize]);
         }
@@ -266,6 +288,7 @@ impl StrideTable {
             inv_spacing: 1.0 / spacing,
             nodes,
             blocks,
+            long_blocks,
         })
     }
 
@@ -279,6 +302,13 @@ impl StrideTable {
     #[inline]
     pub(super) fn block(&self, tau: f64) -> Map2 {
         Self::interpolate(&self.blocks, (tau - self.tau0) * self.inv_spacing)
+    }
+
+    /// The run of [`LONG`] blocks that starts at position `tau`, if the table has them.
+    #[inline]
+    pub(super) fn long_block(&self, tau: f64) -> Option<Map2> {
+        (!self.long_blocks.is_empty())
+            .then(|| Self::interpolate(&self.long_blocks, (tau - self.tau0) * self.inv_spacing))
     }
 
     /// The map at `x` node spacings from the first node: the cubic through the four nodes
