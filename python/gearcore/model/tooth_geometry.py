@@ -146,7 +146,9 @@ def intact_section(tooth: Tooth) -> Section:
     width = tooth.face_width
 
     def section(x: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return 2.0 * h * width, (2.0 * h) ** 3 * width / 12.0
+        thickness = 2.0 * h
+        # Products, not a power: numpy's float power is a pow call per element.
+        return thickness * width, thickness * thickness * thickness * (width / 12.0)
 
     return section
 
@@ -166,9 +168,10 @@ def beam_compliances(
     e, g = young_modulus, young_modulus / (2.0 * (1.0 + poisson))
     cos1, sin1 = np.cos(a1)[..., None], np.sin(a1)[..., None]
     arm = (x_c[..., None] - x) * cos1 - h_c[..., None] * sin1
-    bending = np.sum(arm**2 / (e * inertia) * dx, axis=-1)
-    shear = np.sum(1.2 * cos1**2 / (g * area) * dx, axis=-1)
-    axial = np.sum(sin1**2 / (e * area) * dx, axis=-1)
+    bending = np.sum(arm * arm / (e * inertia) * dx, axis=-1)
+    over_area = dx / area
+    shear = 1.2 * cos1[..., 0] ** 2 / g * np.sum(over_area, axis=-1)
+    axial = sin1[..., 0] ** 2 / e * np.sum(over_area, axis=-1)
     return bending, shear, axial
 
 
