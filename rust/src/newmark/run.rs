@@ -401,10 +401,9 @@ impl Integrator {
                             &system, scheme, &stiffness, &grid, &mut next, *a, n_out, out,
                         )?);
                     }
+                    // The tabulated stepper's state is (u, v) alone (smooth.rs): nothing to carry.
                     (Stiffness::Tabulated(mesh), Some(scheme)) => {
-                        *a = Some(smooth::integrate_from(
-                            &system, scheme, mesh, &grid, &mut next, *a, n_out, out,
-                        )?);
+                        smooth::integrate(&system, scheme, mesh, &grid, &mut next, n_out, out)?;
                     }
                     (_, None) => return Err(refused_by_new()),
                 }

@@ -142,7 +142,7 @@ fn bits(x: &[f64]) -> Vec<u64> {
 }
 
 #[test]
-fn a_run_in_chunks_is_one_call_bit_for_bit_for_every_model() {
+fn a_run_in_chunks_is_one_call_bit_for_bit_for_every_model_but_the_tabulated_every_step_path() {
     let (fs, substeps, n_out) = (20_000.0, 7, 600);
     let grid = Grid::new(fs, substeps).unwrap();
     let methods = [Method::Newmark(Scheme::default()), Method::Exact];
@@ -181,12 +181,25 @@ fn a_run_in_chunks_is_one_call_bit_for_bit_for_every_model() {
                         whole[0].iter().all(|x| x.is_finite() && x.abs() < 1.0),
                         "{label}: a diverged run"
                     );
+                    // The tabulated elastic stepper takes its steps one by one under a constant
+                    // load where the strides are too short for its tables (here), following
+                    // local cubics of the curves from where each call starts: equal to rounding
+                    // (smooth.rs, module notes). Every other model: bit for bit.
+                    let rounding = system_name == "elastic" && stiffness_name == "tabulated" && !sampled;
                     for chunks in [&[64][..], &[1, 13, 100, 2], &[599, 1]] {
                         let (chunked, chunked_end) = run(&make, window, n_out, chunks);
                         for (name, (x, y)) in ["u", "v", "a", "k"].iter().zip(whole.iter().zip(&chunked)) {
-                            assert_eq!(bits(x), bits(y), "{label}, chunks {chunks:?}: {name}");
+                            if rounding {
+                                let peak = x.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+                                let worst = x.iter().zip(y).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+                                assert!(worst <= 1e-12 * peak, "{label}, chunks {chunks:?}: {name} {worst:e}");
+                            } else {
+                                assert_eq!(bits(x), bits(y), "{label}, chunks {chunks:?}: {name}");
+                            }
                         }
-                        assert_eq!(whole_end, chunked_end, "{label}, chunks {chunks:?}: end state");
+                        if !rounding {
+                            assert_eq!(whole_end, chunked_end, "{label}, chunks {chunks:?}: end state");
+                        }
                     }
                     runs += 1;
                 }
