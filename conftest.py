@@ -17,6 +17,7 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 # import); they keep that scope until their docstrings import what they use.
 PUBLIC_NAMES_IN_SCOPE = ("gearcore.signal.spectrum", "gearcore.signal.cepstrum", "gearcore.signal.readings")
 
+
 @pytest.fixture(autouse=True)
 def _doctest_scope(request: pytest.FixtureRequest):
     test = getattr(request.node, "dtest", None)  # a DoctestItem's doctest.DocTest

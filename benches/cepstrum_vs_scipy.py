@@ -33,8 +33,10 @@ def best(fn, x, repeats):
 
 def main(powers):
     rng = np.random.default_rng(0)
-    print(f"{'n':>10} {'gearcore ms':>12} {'1 thread ms':>12} {'scipy.fft ms':>13} {'ratio':>7} {'1 thread':>9}"
-          "   max |c - c_scipy| over j >= 1 minus its mean")
+    print(
+        f"{'n':>10} {'gearcore ms':>12} {'1 thread ms':>12} {'scipy.fft ms':>13} {'ratio':>7} {'1 thread':>9}"
+        "   max |c - c_scipy| over j >= 1 minus its mean"
+    )
     for p in powers:
         x = rng.normal(size=2**p)
         ours = lambda v: gearcore.power_cepstrum(v, scaling="spectrum")[1]  # noqa: E731
@@ -49,8 +51,10 @@ def main(powers):
             t_ours_1.append(best(ours_1, x, 1))
             t_ref.append(best(composition, x, 1))
         a, a1, b = min(t_ours), min(t_ours_1), min(t_ref)
-        print(f"{2**p:>10} {a * 1e3:>12.2f} {a1 * 1e3:>12.2f} {b * 1e3:>13.2f} {a / b:>7.2f} {a1 / b:>9.2f}"
-              f"   {np.max(np.abs(shift - shift.mean())):.1e}")
+        print(
+            f"{2**p:>10} {a * 1e3:>12.2f} {a1 * 1e3:>12.2f} {b * 1e3:>13.2f} {a / b:>7.2f} {a1 / b:>9.2f}"
+            f"   {np.max(np.abs(shift - shift.mean())):.1e}"
+        )
 
 
 if __name__ == "__main__":

@@ -60,32 +60,56 @@ def newmark_cases(quick: bool) -> list[tuple[str, int, dict[str, Optional[Callab
     for defects, label in (((), "healthy"), (crack, "localized defect")):
         for n in sizes:
             args = peers.sdof_args(n, fs, defects)
-            cases.append((f"SDOF Newmark, {label}", n, {
-                "gearcore": peers.gearcore_sdof_runner(n, fs, defects),
-                "numba": (lambda a=args: peers.newmark_sdof_numba(*a)) if peers.numba else None,
-                "python": (lambda a=args: peers.newmark_sdof_python(*a)) if n <= 10**5 else None,
-            }))
+            cases.append(
+                (
+                    f"SDOF Newmark, {label}",
+                    n,
+                    {
+                        "gearcore": peers.gearcore_sdof_runner(n, fs, defects),
+                        "numba": (lambda a=args: peers.newmark_sdof_numba(*a)) if peers.numba else None,
+                        "python": (lambda a=args: peers.newmark_sdof_python(*a)) if n <= 10**5 else None,
+                    },
+                )
+            )
     for n in sizes[1:]:
         args = peers.sdof_args(n, fs)
-        cases.append(("SDOF Newmark, healthy, gearcore on 2 threads", n, {
-            "gearcore": peers.gearcore_sdof_runner(n, fs, threads=2),
-            "gearcore 1 thread": peers.gearcore_sdof_runner(n, fs),
-            "numba": (lambda a=args: peers.newmark_sdof_numba(*a)) if peers.numba else None,
-        }))
+        cases.append(
+            (
+                "SDOF Newmark, healthy, gearcore on 2 threads",
+                n,
+                {
+                    "gearcore": peers.gearcore_sdof_runner(n, fs, threads=2),
+                    "gearcore 1 thread": peers.gearcore_sdof_runner(n, fs),
+                    "numba": (lambda a=args: peers.newmark_sdof_numba(*a)) if peers.numba else None,
+                },
+            )
+        )
     for n in sizes[1:]:
         args = peers.sdof_args(n, fs)
-        cases.append(("SDOF exact propagator, healthy", n, {
-            "gearcore": peers.gearcore_sdof_runner(n, fs, method="exact"),
-            "gearcore Newmark": peers.gearcore_sdof_runner(n, fs),
-            "numba": (lambda a=args: peers.newmark_sdof_numba(*a)) if peers.numba else None,
-        }))
-    for n in ([10**4] if quick else [10**4, 10**6]):
+        cases.append(
+            (
+                "SDOF exact propagator, healthy",
+                n,
+                {
+                    "gearcore": peers.gearcore_sdof_runner(n, fs, method="exact"),
+                    "gearcore Newmark": peers.gearcore_sdof_runner(n, fs),
+                    "numba": (lambda a=args: peers.newmark_sdof_numba(*a)) if peers.numba else None,
+                },
+            )
+        )
+    for n in [10**4] if quick else [10**4, 10**6]:
         args = peers.torsional_args(n, fs)
-        cases.append(("2-DOF torsional Newmark", n, {
-            "gearcore": peers.gearcore_torsional_runner(n, fs),
-            "numba": (lambda a=args: peers.newmark_2dof_numba(*a)) if peers.numba else None,
-            "numpy solve": (lambda a=args: peers.newmark_2dof_python(*a)) if n <= 10**4 else None,
-        }))
+        cases.append(
+            (
+                "2-DOF torsional Newmark",
+                n,
+                {
+                    "gearcore": peers.gearcore_torsional_runner(n, fs),
+                    "numba": (lambda a=args: peers.newmark_2dof_numba(*a)) if peers.numba else None,
+                    "numpy solve": (lambda a=args: peers.newmark_2dof_python(*a)) if n <= 10**4 else None,
+                },
+            )
+        )
     return cases
 
 
@@ -117,23 +141,42 @@ def simulate_cases(quick: bool) -> list[tuple[str, int, dict[str, Optional[Calla
     cases = []
     for n in [10**5] if quick else [10**6, 10**7]:
         args = peers.sdof_args(n, fs)
-        cases.append(("simulate, every step kept", n, {
-            "gearcore": lambda n=n: gearcore.simulate(duration=n / fs, fs=fs, substeps=1, discard=0.0),
-            "gearcore kernel": peers.gearcore_sdof_runner(n, fs, record_stiffness=True),
-            "numba, the same arrays": (lambda a=args: newmark_record_numba(*a)) if peers.numba else None,
-        }))
+        cases.append(
+            (
+                "simulate, every step kept",
+                n,
+                {
+                    "gearcore": lambda n=n: gearcore.simulate(duration=n / fs, fs=fs, substeps=1, discard=0.0),
+                    "gearcore kernel": peers.gearcore_sdof_runner(n, fs, record_stiffness=True),
+                    "numba, the same arrays": (lambda a=args: newmark_record_numba(*a)) if peers.numba else None,
+                },
+            )
+        )
     n = round(0.5 * fs) if not quick else 10**5
     # The potential-energy stiffness against the rectangular wave (the base of the ratio); a new
     # stiffness object each call, so that its set-up (the energy quadrature) is timed too.
-    cases.append(("simulate, every step kept: stiffness models", n, {
-        "gearcore": lambda: gearcore.simulate(duration=n / fs, fs=fs, substeps=1, discard=0.0),
-        "gearcore potential energy": lambda: gearcore.simulate(duration=n / fs, fs=fs, substeps=1, discard=0.0,
-                                                               stiffness=gearcore.PotentialEnergyStiffness()),
-    }))
-    cases.append(("simulate() defaults, 2 s at 20 kHz: stiffness models", 40_000, {
-        "gearcore": lambda: gearcore.simulate(),
-        "gearcore potential energy": lambda: gearcore.simulate(stiffness=gearcore.PotentialEnergyStiffness()),
-    }))
+    cases.append(
+        (
+            "simulate, every step kept: stiffness models",
+            n,
+            {
+                "gearcore": lambda: gearcore.simulate(duration=n / fs, fs=fs, substeps=1, discard=0.0),
+                "gearcore potential energy": lambda: gearcore.simulate(
+                    duration=n / fs, fs=fs, substeps=1, discard=0.0, stiffness=gearcore.PotentialEnergyStiffness()
+                ),
+            },
+        )
+    )
+    cases.append(
+        (
+            "simulate() defaults, 2 s at 20 kHz: stiffness models",
+            40_000,
+            {
+                "gearcore": lambda: gearcore.simulate(),
+                "gearcore potential energy": lambda: gearcore.simulate(stiffness=gearcore.PotentialEnergyStiffness()),
+            },
+        )
+    )
     return cases
 
 
@@ -149,13 +192,19 @@ def cepstrum_cases(quick: bool) -> list[tuple[str, int, dict[str, Optional[Calla
     cases = []
     for n in sizes:
         x = rng.normal(size=n)
-        cases.append(("power cepstrum", n, {
-            "gearcore": lambda x=x: gearcore.power_cepstrum(x, scaling="spectrum"),
-            "gearcore 1 thread": lambda x=x: gearcore.power_cepstrum(x, scaling="spectrum", threads=1),
-            "numpy.fft": lambda x=x: composition(np.fft, x),
-            "scipy.fft workers=1": lambda x=x: composition(sfft, x, workers=1),
-            f"scipy.fft workers={os.cpu_count()}": lambda x=x: composition(sfft, x, workers=-1),
-        }))
+        cases.append(
+            (
+                "power cepstrum",
+                n,
+                {
+                    "gearcore": lambda x=x: gearcore.power_cepstrum(x, scaling="spectrum"),
+                    "gearcore 1 thread": lambda x=x: gearcore.power_cepstrum(x, scaling="spectrum", threads=1),
+                    "numpy.fft": lambda x=x: composition(np.fft, x),
+                    "scipy.fft workers=1": lambda x=x: composition(sfft, x, workers=1),
+                    f"scipy.fft workers={os.cpu_count()}": lambda x=x: composition(sfft, x, workers=-1),
+                },
+            )
+        )
     return cases
 
 
@@ -168,10 +217,16 @@ def welch_cases(quick: bool) -> list[tuple[str, int, dict[str, Optional[Callable
     cases = []
     for n in sizes:
         x = rng.normal(size=n)
-        cases.append(("Welch, nperseg 4096", n, {
-            "gearcore": lambda x=x: gearcore.signal.welch(x, 20_000.0, nperseg=4096),
-            "scipy.signal.welch": lambda x=x: ss.welch(x, 20_000.0, nperseg=4096),
-        }))
+        cases.append(
+            (
+                "Welch, nperseg 4096",
+                n,
+                {
+                    "gearcore": lambda x=x: gearcore.signal.welch(x, 20_000.0, nperseg=4096),
+                    "scipy.signal.welch": lambda x=x: ss.welch(x, 20_000.0, nperseg=4096),
+                },
+            )
+        )
     return cases
 
 
@@ -232,8 +287,9 @@ print(peak() - before, returned)
 def peak_memory(n: int, fs: float, substeps: int) -> tuple[int, int]:
     """(growth of the peak resident memory, bytes returned) of a run of n samples kept."""
     code = MEMORY_PROBE.format(benches=os.path.dirname(os.path.abspath(__file__)), n=n, fs=fs, substeps=substeps)
-    grown, returned = map(int, subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                                              check=True).stdout.split())
+    grown, returned = map(
+        int, subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
+    )
     return grown, returned
 
 
@@ -241,14 +297,19 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes only")
     args = parser.parse_args()
-    cases = simulate_cases(args.quick) + newmark_cases(args.quick) + cepstrum_cases(args.quick) + welch_cases(args.quick)
+    cases = (
+        simulate_cases(args.quick) + newmark_cases(args.quick) + cepstrum_cases(args.quick) + welch_cases(args.quick)
+    )
     notes = []
     for target in (1e-3, 1e-6):
         matched, note = matched_accuracy_case(target)
         cases.append(matched)
         notes.append(f"error {target:g}: {note}")
-    print(f"gearcore {gearcore.__version__} on {cpu_model()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-          f"numpy {np.__version__}" + (f", numba {peers.numba.__version__}" if peers.numba else ""))
+    print(
+        f"gearcore {gearcore.__version__} on {cpu_model()}, {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}, "
+        f"numpy {np.__version__}" + (f", numba {peers.numba.__version__}" if peers.numba else "")
+    )
     print()
     print("| case | size | implementation | time | ratio to gearcore |")
     print("|---|---:|---|---:|---:|")
@@ -269,8 +330,10 @@ def main() -> int:
     print("|---|---:|---:|---:|---:|")
     for n, fs, substeps in ((10**6 if args.quick else 10**7, 2e6, 1), (10**5, 2e4, 1000)):
         grown, returned = peak_memory(n, fs, substeps)
-        print(f"| {n:,} samples, {substeps} step{'s' if substeps > 1 else ''} each | {n * substeps:,} "
-              f"| {returned / 1e6:.1f} MB | {grown / 1e6:.1f} MB | {grown / returned:.2f} |")
+        print(
+            f"| {n:,} samples, {substeps} step{'s' if substeps > 1 else ''} each | {n * substeps:,} "
+            f"| {returned / 1e6:.1f} MB | {grown / 1e6:.1f} MB | {grown / returned:.2f} |"
+        )
     return 0
 
 

@@ -42,15 +42,23 @@ def main(path: str) -> None:
     reference = peers.solve_ivp_piecewise("DOP853", 1e-13, DURATION, FS)
     error = lambda q: np.abs(q - reference).max() / static  # noqa: E731
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    newmark = [best(lambda s=s: gearcore.simulate(duration=DURATION, fs=FS, substeps=s, discard=0.0).q)
-               for s in (1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024)]
-    ax.loglog([t for t, _ in newmark], [error(q) for _, q in newmark], "o-", label="gearcore Newmark (1..1024 substeps)")
+    newmark = [
+        best(lambda s=s: gearcore.simulate(duration=DURATION, fs=FS, substeps=s, discard=0.0).q)
+        for s in (1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024)
+    ]
+    ax.loglog(
+        [t for t, _ in newmark], [error(q) for _, q in newmark], "o-", label="gearcore Newmark (1..1024 substeps)"
+    )
     t, q = best(lambda: gearcore.simulate(duration=DURATION, fs=FS, method="exact", discard=0.0).q)
     ax.loglog([t], [error(q)], "*", markersize=14, label="gearcore exact (1 step per sample)")
     for method in ("DOP853", "LSODA"):
-        runs = [best(lambda r=r: peers.solve_ivp_piecewise(method, r, DURATION, FS), repeats=1)
-                for r in (1e-4, 1e-6, 1e-8, 1e-10)]
-        ax.loglog([t for t, _ in runs], [error(q) for _, q in runs], "s--", label=f"solve_ivp {method} (rtol 1e-4..1e-10)")
+        runs = [
+            best(lambda r=r: peers.solve_ivp_piecewise(method, r, DURATION, FS), repeats=1)
+            for r in (1e-4, 1e-6, 1e-8, 1e-10)
+        ]
+        ax.loglog(
+            [t for t, _ in runs], [error(q) for _, q in runs], "s--", label=f"solve_ivp {method} (rtol 1e-4..1e-10)"
+        )
     ax.set_xlabel("wall time for 0.1 s of response, s")
     ax.set_ylabel("max error / static deflection")
     ax.set_title("Paper's case at 20 kHz: accuracy against cost")
@@ -62,4 +70,6 @@ def main(path: str) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "..", "docs", "error_vs_cost.png"))
+    main(
+        sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "..", "docs", "error_vs_cost.png")
+    )

@@ -33,14 +33,17 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as directory:
         path = os.path.join(directory, "run.h5")
         start = time.perf_counter()
-        stored = gearcore.simulate(duration=args.duration, decimate=args.decimate, out=path,
-                                   spectrum=gearcore.Welch(nperseg=4096))
+        stored = gearcore.simulate(
+            duration=args.duration, decimate=args.decimate, out=path, spectrum=gearcore.Welch(nperseg=4096)
+        )
         elapsed = time.perf_counter() - start
         after = peak_rss_mb()
         result = stored.load()
     steps = result.solver.substeps * round((args.duration + result.record.discard) * result.fs * result.record.decimate)
-    print(f"{steps:.3e} internal steps in {elapsed:.2f} s; {stored.n_samples} samples at {stored.fs:g} Hz; "
-          f"peak RSS {before:.0f} MB after import, {after:.0f} MB after the run")
+    print(
+        f"{steps:.3e} internal steps in {elapsed:.2f} s; {stored.n_samples} samples at {stored.fs:g} Hz; "
+        f"peak RSS {before:.0f} MB after import, {after:.0f} MB after the run"
+    )
 
 
 if __name__ == "__main__":

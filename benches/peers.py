@@ -157,10 +157,12 @@ def gearcore_sdof_runner(n, fs, defects=(), threads=1, method="newmark", substep
     force = np.array([F])
 
     def run():
-        integrator = gearcore._gearcore.Integrator(timeline, M_E, 0.0, MU, fs, substeps, force=force, u=u0,
-                                                   threads=threads, method=method)
+        integrator = gearcore._gearcore.Integrator(
+            timeline, M_E, 0.0, MU, fs, substeps, force=force, u=u0, threads=threads, method=method
+        )
         u, v, a, k = integrator.advance(n, record_stiffness=record_stiffness)
         return (u, v, a, k) if record_stiffness else (u, v, a)
+
     return run
 
 
@@ -168,8 +170,21 @@ def torsional_args(n, fs):
     r1, r2 = PAIR.base_radius1, PAIR.base_radius2
     theta0 = F / STIFFNESS.k_max * M_E * np.array([r1 / PAIR.inertia1, r2 / PAIR.inertia2])
     levels = np.array([STIFFNESS.k_max, STIFFNESS.k_min])
-    return (levels, STIFFNESS.contact_ratio - 1.0, MESH_PERIOD, PAIR.inertia1, PAIR.inertia2, r1, r2, MU,
-            TORQUE, TORQUE * r2 / r1, 1.0 / fs, n, theta0)
+    return (
+        levels,
+        STIFFNESS.contact_ratio - 1.0,
+        MESH_PERIOD,
+        PAIR.inertia1,
+        PAIR.inertia2,
+        r1,
+        r2,
+        MU,
+        TORQUE,
+        TORQUE * r2 / r1,
+        1.0 / fs,
+        n,
+        theta0,
+    )
 
 
 def gearcore_torsional_runner(n, fs):
@@ -182,10 +197,12 @@ def gearcore_torsional_runner(n, fs):
     load, start = np.array([[TORQUE, TORQUE * r2 / r1]]), theta0.tolist()
 
     def run():
-        integrator = gearcore._gearcore.Integrator(timeline, mass, 0.0, MU, fs, 1, c=zeros, k=zeros,
-                                                   mesh_direction=direction, force=load[0], u=start)
-        u, v, a, k = integrator.advance(n, record_stiffness=record_stiffness)
-        return (u, v, a, k) if record_stiffness else (u, v, a)
+        integrator = gearcore._gearcore.Integrator(
+            timeline, mass, 0.0, MU, fs, 1, c=zeros, k=zeros, mesh_direction=direction, force=load[0], u=start
+        )
+        u, v, a, _ = integrator.advance(n, record_stiffness=False)
+        return u, v, a
+
     return run
 
 
@@ -202,8 +219,15 @@ def solve_ivp_piecewise(method, rtol, duration, fs):
         t1 = min(timeline.segment_start(j + 1), samples[-1])
         k = timeline.stiffness_at(np.array([t0]))[0]
         c = MU * k
-        sol = solve_ivp(lambda t, s: [s[1], (F - c * s[1] - k * s[0]) / M_E], (t0, t1), y, method=method,
-                        rtol=rtol, atol=rtol * F / STIFFNESS.mean, dense_output=True)
+        sol = solve_ivp(
+            lambda t, s: [s[1], (F - c * s[1] - k * s[0]) / M_E],
+            (t0, t1),
+            y,
+            method=method,
+            rtol=rtol,
+            atol=rtol * F / STIFFNESS.mean,
+            dense_output=True,
+        )
         inside = (samples >= t0) & (samples <= t1)
         q[inside] = sol.sol(samples[inside])[0]
         y = sol.y[:, -1]

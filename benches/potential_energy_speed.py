@@ -65,8 +65,10 @@ def main(repeats: int = 7) -> None:
     for name, ref in (("cold", "rect"), ("warm", "rect"), ("step_smooth", "step_rect")):
         (w, c), (rw, rc) = best[name], best[ref]
         unit, scale = ("ns/step", 1e9 / n) if name.startswith("step") else ("ms", 1e3)
-        print(f"{name:12s} {w * scale:8.2f} / {c * scale:8.2f} {unit}   {ref:9s} {rw * scale:8.2f} / {rc * scale:8.2f}"
-              f"   ratio {w / rw:5.2f} / {c / rc:5.2f}")
+        print(
+            f"{name:12s} {w * scale:8.2f} / {c * scale:8.2f} {unit}   {ref:9s} {rw * scale:8.2f} / {rc * scale:8.2f}"
+            f"   ratio {w / rw:5.2f} / {c / rc:5.2f}"
+        )
 
 
 if __name__ == "__main__":

@@ -20,8 +20,12 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=2.0, help="record per case, s")
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
-    cases = gearcore.grid(speed_rpm=[450.0, 550.0, 650.0, 750.0], severity=[0.0, 0.1, 0.2, 0.3], tooth=[0, 3, 7, 11],
-                          duration=[args.duration])
+    cases = gearcore.grid(
+        speed_rpm=[450.0, 550.0, 650.0, 750.0],
+        severity=[0.0, 0.1, 0.2, 0.3],
+        tooth=[0, 3, 7, 11],
+        duration=[args.duration],
+    )
     assert len(cases) == 64
     gearcore.sweep(cases[:2], workers=1)  # warm up
     times = {}

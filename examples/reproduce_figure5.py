@@ -13,8 +13,13 @@ import gearcore
 import gearcore.plot
 
 out = sys.argv[1] if len(sys.argv) > 1 else "figure5.png"
-result = gearcore.simulate(defects=[gearcore.LocalizedDefect("pinion", tooth=0, severity=0.3)],
-                           speed_rpm=550.0, torque=20.0, duration=2.0, fs=20_000.0)
+result = gearcore.simulate(
+    defects=[gearcore.LocalizedDefect("pinion", tooth=0, severity=0.3)],
+    speed_rpm=550.0,
+    torque=20.0,
+    duration=2.0,
+    fs=20_000.0,
+)
 gear = gearcore.gear_frequencies(result.case.pair, result.case.speed_rpm)
 
 fig = Figure(figsize=(7.5, 5.5), layout="constrained")

@@ -30,11 +30,14 @@ def test_shaft_frequencies_follow_the_tooth_ratio():
 
 def test_tooth_factors_multiply_where_defects_overlap():
     pair = gearcore.GearPair()
-    pinion, wheel = gearcore.model.defects.tooth_factors(pair, [
-        gearcore.LocalizedDefect("pinion", 2, 0.5),
-        gearcore.DistributedDefect("pinion", severity=0.1),
-        gearcore.DistributedDefect("wheel", severity=[0.2, 0.4], teeth=[0, 43]),
-    ])
+    pinion, wheel = gearcore.model.defects.tooth_factors(
+        pair,
+        [
+            gearcore.LocalizedDefect("pinion", 2, 0.5),
+            gearcore.DistributedDefect("pinion", severity=0.1),
+            gearcore.DistributedDefect("wheel", severity=[0.2, 0.4], teeth=[0, 43]),
+        ],
+    )
     assert pinion[2] == pytest.approx(0.45) and pinion[0] == pytest.approx(0.9)
     assert wheel[0] == pytest.approx(0.8) and wheel[43] == pytest.approx(0.6) and wheel[1] == 1.0
 
@@ -69,8 +72,9 @@ def test_torsional_result_has_the_angles_and_their_rates():
 def test_fluctuating_torque_puts_its_frequency_into_the_response():
     f_i = 27.5  # the injection pump of the paper's experiment, 6 f2
     steady = gearcore.simulate(duration=1.0, fs=5000.0, substeps=40)
-    pumped = gearcore.simulate(duration=1.0, fs=5000.0, substeps=40,
-                               torque=lambda t: 20.0 * (1 + 0.2 * np.sin(2 * np.pi * f_i * t)))
+    pumped = gearcore.simulate(
+        duration=1.0, fs=5000.0, substeps=40, torque=lambda t: 20.0 * (1 + 0.2 * np.sin(2 * np.pi * f_i * t))
+    )
     spectrum = lambda q: np.abs(np.fft.rfft(q - q.mean())) / q.size  # noqa: E731
     i = round(f_i * 1.0)  # 1 Hz resolution
     assert spectrum(pumped.q)[i] > 100 * spectrum(steady.q)[i]
@@ -88,8 +92,9 @@ def test_fourier_stiffness_approaches_the_rectangular_response_with_more_harmoni
     rect = gearcore.simulate(duration=0.05, substeps=50, discard=0.05)
     errors = []
     for n in (5, 50):
-        smooth = gearcore.simulate(stiffness=gearcore.FourierStiffness(harmonics=n), duration=0.05, substeps=50,
-                                   discard=0.05)
+        smooth = gearcore.simulate(
+            stiffness=gearcore.FourierStiffness(harmonics=n), duration=0.05, substeps=50, discard=0.05
+        )
         errors.append(np.abs(smooth.q - rect.q).max() / rect.static_deflection)
     assert errors[1] < errors[0] / 3
 

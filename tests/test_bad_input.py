@@ -57,11 +57,19 @@ BAD_CALLS = [
     (lambda: gearcore.DistributedDefect(severity=[0.1, NAN]), ValueError, "severity"),
     (lambda: gearcore.DistributedDefect(teeth=[]), ValueError, "teeth"),
     (lambda: gearcore.DistributedDefect(teeth=[1, 1]), ValueError, "teeth"),
-    (lambda: gearcore.simulate(defects=[gearcore.DistributedDefect(severity=[0.1, 0.2], teeth=[1, 2, 3])]), ValueError, "severity"),
+    (
+        lambda: gearcore.simulate(defects=[gearcore.DistributedDefect(severity=[0.1, 0.2], teeth=[1, 2, 3])]),
+        ValueError,
+        "severity",
+    ),
     (lambda: gearcore.simulate(defects=[gearcore.DistributedDefect(severity=[0.1] * 5)]), ValueError, "severity"),
     (lambda: gearcore.simulate(defects=["crack"]), TypeError, "defects"),
     (lambda: gearcore.simulate(speed_rpm=1e20, duration=0.001, substeps=2), ValueError, "speed_rpm"),
-    (lambda: gearcore.simulate(defects=[gearcore.ToothCrack("pinion", 0, 1e-3)]), TypeError, "PotentialEnergyStiffness"),
+    (
+        lambda: gearcore.simulate(defects=[gearcore.ToothCrack("pinion", 0, 1e-3)]),
+        TypeError,
+        "PotentialEnergyStiffness",
+    ),
     (lambda: gearcore.simulate(pair="22/44"), TypeError, "pair"),
     (lambda: gearcore.simulate(stiffness=6e7), TypeError, "stiffness"),
     (lambda: gearcore.simulate(speed_rpm=0.0), ValueError, "speed_rpm"),
@@ -84,7 +92,11 @@ BAD_CALLS = [
     (lambda: gearcore.simulate(gamma=0.3, duration=0.01), ValueError, "gamma"),
     (lambda: gearcore.simulate(beta=0.0, duration=0.01), ValueError, "beta"),
     (lambda: gearcore.simulate(duration=1e9, fs=1e6), MemoryError, "duration"),
-    (lambda: gearcore.simulate(stiffness=gearcore.FourierStiffness(), defects=[gearcore.LocalizedDefect()]), ValueError, "defects"),
+    (
+        lambda: gearcore.simulate(stiffness=gearcore.FourierStiffness(), defects=[gearcore.LocalizedDefect()]),
+        ValueError,
+        "defects",
+    ),
     (lambda: gearcore.simulate(stiffness=gearcore.FourierStiffness(), model="torsional"), ValueError, "stiffness"),
     (lambda: gearcore.mesh_stiffness(np.array([-1.0])), ValueError, "t"),
     (lambda: gearcore.mesh_stiffness(np.array([NAN])), ValueError, "t"),
@@ -99,13 +111,41 @@ BAD_CALLS = [
     (lambda: gearcore.newmark(1.0, 0.0, 1.0, np.zeros((10, 2)), 1e-3), ValueError, "f"),
     (lambda: gearcore.newmark(1.0, 0.0, 1.0, np.zeros(10), 1e-3, u0=NAN), ValueError, "u0"),
     (lambda: gearcore.newmark(np.eye(2), np.zeros((2, 2)), np.eye(3), np.zeros((10, 2)), 1e-3), ValueError, "k"),
-    (lambda: gearcore.newmark(np.ones((2, 3)), np.zeros((2, 3)), np.zeros((2, 3)), np.zeros((10, 2)), 1e-3), ValueError, "m"),
+    (
+        lambda: gearcore.newmark(np.ones((2, 3)), np.zeros((2, 3)), np.zeros((2, 3)), np.zeros((10, 2)), 1e-3),
+        ValueError,
+        "m",
+    ),
     (lambda: gearcore.newmark(np.eye(2), np.zeros((2, 2)), np.eye(2), np.zeros((10, 3)), 1e-3), ValueError, "f"),
-    (lambda: gearcore.newmark(np.eye(2), np.zeros((2, 2)), np.eye(2), np.zeros((10, 2)), 1e-3, u0=[1.0, 2.0, 3.0]), ValueError, "u0"),
-    (lambda: gearcore.newmark(np.array([[1.0, 2.0], [2.0, 1.0]]), np.zeros((2, 2)), np.eye(2), np.zeros((10, 2)), 1e-3), ValueError, "m"),
-    (lambda: gearcore.newmark(np.array([[1.0, 0.5], [0.0, 1.0]]), np.zeros((2, 2)), np.eye(2), np.zeros((10, 2)), 1e-3), ValueError, "m"),
-    (lambda: gearcore.newmark(np.eye(2), np.zeros((2, 2)), -1e9 * np.eye(2), np.zeros((10, 2)), 1e-3), gearcore.SolverError, "positive definite"),
-    (lambda: gearcore.newmark(np.eye(2) * (1 + 1j), np.zeros((2, 2)), np.eye(2), np.zeros((10, 2)), 1e-3), TypeError, "m"),
+    (
+        lambda: gearcore.newmark(np.eye(2), np.zeros((2, 2)), np.eye(2), np.zeros((10, 2)), 1e-3, u0=[1.0, 2.0, 3.0]),
+        ValueError,
+        "u0",
+    ),
+    (
+        lambda: gearcore.newmark(
+            np.array([[1.0, 2.0], [2.0, 1.0]]), np.zeros((2, 2)), np.eye(2), np.zeros((10, 2)), 1e-3
+        ),
+        ValueError,
+        "m",
+    ),
+    (
+        lambda: gearcore.newmark(
+            np.array([[1.0, 0.5], [0.0, 1.0]]), np.zeros((2, 2)), np.eye(2), np.zeros((10, 2)), 1e-3
+        ),
+        ValueError,
+        "m",
+    ),
+    (
+        lambda: gearcore.newmark(np.eye(2), np.zeros((2, 2)), -1e9 * np.eye(2), np.zeros((10, 2)), 1e-3),
+        gearcore.SolverError,
+        "positive definite",
+    ),
+    (
+        lambda: gearcore.newmark(np.eye(2) * (1 + 1j), np.zeros((2, 2)), np.eye(2), np.zeros((10, 2)), 1e-3),
+        TypeError,
+        "m",
+    ),
     (lambda: gearcore.newmark(1.0, 0.0, 1.0, np.zeros(10), 1e-3, gamma=2.0), ValueError, "gamma"),
     # The extension itself, called directly, must fail as cleanly.
     (lambda: _gearcore.RectangularMesh(6e7, 3e7, 1.66, 5e-3, [], [1.0]), ValueError, "pinion"),
@@ -140,21 +180,36 @@ def test_bad_input_raises_a_named_error(call, exception, word):
     assert word in str(info.value)
 
 
-finite_or_not = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-10**6, 10**6))
+finite_or_not = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-(10**6), 10**6))
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
-    speed=finite_or_not, torque=finite_or_not, zeta=finite_or_not, duration=st.floats(-1.0, 0.02),
-    fs=st.one_of(st.floats(-1e4, 2e4), st.just(math.nan)), severity=finite_or_not, tooth=st.integers(-3, 50),
-    eps=st.floats(0.5, 2.5), substeps=st.integers(-2, 40),
+    speed=finite_or_not,
+    torque=finite_or_not,
+    zeta=finite_or_not,
+    duration=st.floats(-1.0, 0.02),
+    fs=st.one_of(st.floats(-1e4, 2e4), st.just(math.nan)),
+    severity=finite_or_not,
+    tooth=st.integers(-3, 50),
+    eps=st.floats(0.5, 2.5),
+    substeps=st.integers(-2, 40),
 )
 def test_simulate_never_crashes(speed, torque, zeta, duration, fs, severity, tooth, eps, substeps):
     try:
         defect = gearcore.LocalizedDefect("pinion", tooth=tooth, severity=severity)
         stiffness = gearcore.RectangularStiffness(contact_ratio=eps)
-        result = gearcore.simulate(stiffness=stiffness, defects=[defect], speed_rpm=speed, torque=torque,
-                                   damping_ratio=zeta, duration=duration, fs=fs, substeps=substeps, discard=0.0)
+        result = gearcore.simulate(
+            stiffness=stiffness,
+            defects=[defect],
+            speed_rpm=speed,
+            torque=torque,
+            damping_ratio=zeta,
+            duration=duration,
+            fs=fs,
+            substeps=substeps,
+            discard=0.0,
+        )
     except (ValueError, TypeError, MemoryError):
         return
     assert np.all(np.isfinite(result.q))
@@ -162,8 +217,13 @@ def test_simulate_never_crashes(speed, torque, zeta, duration, fs, severity, too
 
 @settings(max_examples=150, deadline=None)
 @given(
-    m=st.floats(-1.0, 10.0), c=st.floats(-1.0, 10.0), k=st.floats(-1.0, 1e6), dt=st.floats(-1e-3, 1e-2),
-    n=st.integers(0, 50), gamma=st.floats(0.0, 1.5), beta=st.floats(-0.1, 0.6),
+    m=st.floats(-1.0, 10.0),
+    c=st.floats(-1.0, 10.0),
+    k=st.floats(-1.0, 1e6),
+    dt=st.floats(-1e-3, 1e-2),
+    n=st.integers(0, 50),
+    gamma=st.floats(0.0, 1.5),
+    beta=st.floats(-0.1, 0.6),
 )
 def test_newmark_never_crashes(m, c, k, dt, n, gamma, beta):
     try:
@@ -175,7 +235,8 @@ def test_newmark_never_crashes(m, c, k, dt, n, gamma, beta):
 
 @settings(max_examples=100, deadline=None)
 @given(
-    matrix=st.lists(st.floats(-10.0, 10.0), min_size=4, max_size=4), n=st.integers(0, 20),
+    matrix=st.lists(st.floats(-10.0, 10.0), min_size=4, max_size=4),
+    n=st.integers(0, 20),
 )
 def test_newmark_matrices_never_crash(matrix, n):
     m = np.array(matrix).reshape(2, 2)

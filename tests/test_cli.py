@@ -23,8 +23,15 @@ def paper(tmp_path_factory):
 @pytest.mark.slow
 def test_paper_run_writes_figures_summary_and_table(paper):
     out, _ = paper
-    for name in ("fig3_stiffness_and_error", "fig4_healthy", "fig5_localised", "fig6_distributed_some",
-                 "fig7_distributed_all", "fig9_zoom_localised", "fig11_zoom_distributed"):
+    for name in (
+        "fig3_stiffness_and_error",
+        "fig4_healthy",
+        "fig5_localised",
+        "fig6_distributed_some",
+        "fig7_distributed_all",
+        "fig9_zoom_localised",
+        "fig11_zoom_distributed",
+    ):
         assert (out / f"{name}.png").stat().st_size > 10_000
     assert "localised defect on the pinion" in (out / "signatures.txt").read_text()
 
@@ -54,8 +61,29 @@ def test_distributed_defects_follow_the_paper(paper):
 
 
 def test_flags_change_the_run(tmp_path):
-    assert main(["paper", "--out", str(tmp_path), "--no-figures", "--speed", "700", "--gear", "wheel",
-                 "--tooth", "9", "--duration", "1.5", "--fs", "10000", "--torque", "30"]) == 0
+    assert (
+        main(
+            [
+                "paper",
+                "--out",
+                str(tmp_path),
+                "--no-figures",
+                "--speed",
+                "700",
+                "--gear",
+                "wheel",
+                "--tooth",
+                "9",
+                "--duration",
+                "1.5",
+                "--fs",
+                "10000",
+                "--torque",
+                "30",
+            ]
+        )
+        == 0
+    )
     s = json.loads((tmp_path / "summary.json").read_text())
     assert s["frequencies_Hz"]["fe"] == pytest.approx(22 * 700 / 60)
     assert s["cases"]["localised"]["diagnosis"]["verdict"] == "localised defect on the wheel"
@@ -99,13 +127,16 @@ def test_analyze_a_measured_csv_column(capsys):
     assert "[a2]" in out and "88320 samples" in out
 
 
-@pytest.mark.parametrize("argv, status, message", [
-    (["paper", "--severity", "1.5"], 2, "severity"),
-    (["simulate", "-o", "x.txt"], 2, "--output"),
-    (["analyze", "missing.csv", "--fs", "100"], 1, "no such file"),
-    (["analyze", str(DATA / "h30hz0.csv.gz")], 2, "--fs"),
-    (["analyze", str(DATA / "h30hz0.csv.gz"), "--fs", "100", "--column", "a9"], 2, "--column"),
-])
+@pytest.mark.parametrize(
+    "argv, status, message",
+    [
+        (["paper", "--severity", "1.5"], 2, "severity"),
+        (["simulate", "-o", "x.txt"], 2, "--output"),
+        (["analyze", "missing.csv", "--fs", "100"], 1, "no such file"),
+        (["analyze", str(DATA / "h30hz0.csv.gz")], 2, "--fs"),
+        (["analyze", str(DATA / "h30hz0.csv.gz"), "--fs", "100", "--column", "a9"], 2, "--column"),
+    ],
+)
 def test_errors_are_one_line(argv, status, message, capsys):
     assert main(argv) == status
     err = capsys.readouterr().err.strip()

@@ -30,8 +30,15 @@ def solve_ivp_reference(result: gearcore.SimulationResult, timeline) -> np.ndarr
         if t1 > t0:
             k = float(timeline.stiffness_at(np.array([t0]))[0])
             c = c_of(k)
-            sol = solve_ivp(lambda t, s: [s[1], (force - c * s[1] - k * s[0]) / m], (t0, t1), y,
-                            method="DOP853", rtol=1e-13, atol=1e-13 * result.static_deflection, dense_output=True)
+            sol = solve_ivp(
+                lambda t, s: [s[1], (force - c * s[1] - k * s[0]) / m],
+                (t0, t1),
+                y,
+                method="DOP853",
+                rtol=1e-13,
+                atol=1e-13 * result.static_deflection,
+                dense_output=True,
+            )
             inside = (result.t >= t0) & (result.t <= t1)
             q[inside] = sol.sol(result.t[inside])[0]
             y = sol.y[:, -1]
@@ -41,9 +48,11 @@ def solve_ivp_reference(result: gearcore.SimulationResult, timeline) -> np.ndarr
 
 @pytest.mark.slow
 @pytest.mark.parametrize("damping", ["proportional", "constant"])
-@pytest.mark.parametrize("defects", [(), (gearcore.LocalizedDefect("pinion", 2, 0.3),),
-                                     (gearcore.DistributedDefect("wheel", severity=0.1),)],
-                         ids=["healthy", "crack", "wear"])
+@pytest.mark.parametrize(
+    "defects",
+    [(), (gearcore.LocalizedDefect("pinion", 2, 0.3),), (gearcore.DistributedDefect("wheel", severity=0.1),)],
+    ids=["healthy", "crack", "wear"],
+)
 def test_exact_method_matches_solve_ivp_to_1e_10_of_the_static_deflection(defects, damping):
     result = gearcore.simulate(defects=defects, damping=damping, method="exact", duration=0.03, discard=0.0)
     timeline = result.case.stiffness.timeline(result.case.pair, result.case.speed_rpm, defects)
@@ -55,8 +64,10 @@ def test_exact_method_matches_solve_ivp_to_1e_10_of_the_static_deflection(defect
 def test_exact_method_is_one_step_per_sample_by_default_and_newmark_converges_to_it():
     exact = gearcore.simulate(method="exact", duration=0.1)
     assert exact.solver.substeps == 1
-    errors = [np.abs(gearcore.simulate(duration=0.1, substeps=s).q - exact.q).max() / exact.static_deflection
-              for s in (10, 20, 40)]
+    errors = [
+        np.abs(gearcore.simulate(duration=0.1, substeps=s).q - exact.q).max() / exact.static_deflection
+        for s in (10, 20, 40)
+    ]
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert np.all((orders > 1.9) & (orders < 2.1)), errors
 
@@ -83,9 +94,9 @@ def van_loan_steps(m, c, k, f, dt, u0, v0):
     a = np.block([[np.zeros((n, n)), np.eye(n)], [-solve(m, k), -solve(m, c)]])
     g = np.vstack([np.zeros((n, n)), np.linalg.inv(m)])
     z = np.zeros((4 * n, 4 * n))
-    z[:2 * n, :2 * n], z[:2 * n, 2 * n:3 * n], z[2 * n:3 * n, 3 * n:] = a * dt, g * dt, np.eye(n) * dt
+    z[: 2 * n, : 2 * n], z[: 2 * n, 2 * n : 3 * n], z[2 * n : 3 * n, 3 * n :] = a * dt, g * dt, np.eye(n) * dt
     e = expm(z)
-    phi, gamma0, gamma1 = e[:2 * n, :2 * n], e[:2 * n, 2 * n:3 * n], e[:2 * n, 3 * n:] / dt
+    phi, gamma0, gamma1 = e[: 2 * n, : 2 * n], e[: 2 * n, 2 * n : 3 * n], e[: 2 * n, 3 * n :] / dt
     x = np.concatenate([u0, v0])
     states = [x]
     for i in range(f.shape[0] - 1):

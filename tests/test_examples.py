@@ -10,11 +10,14 @@ EXAMPLES = Path(__file__).parent.parent / "examples"
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("script, args, expect", [
-    ("reproduce_figure5.py", ["fig5.png"], "cepstrum at 1/f1"),
-    ("crack_severity_sweep.py", [], "localised defect on the pinion"),
-    ("analyse_measured.py", [str(Path(__file__).parent / "data")], "b30hz0"),
-])
+@pytest.mark.parametrize(
+    "script, args, expect",
+    [
+        ("reproduce_figure5.py", ["fig5.png"], "cepstrum at 1/f1"),
+        ("crack_severity_sweep.py", [], "localised defect on the pinion"),
+        ("analyse_measured.py", [str(Path(__file__).parent / "data")], "b30hz0"),
+    ],
+)
 def test_example_runs(script, args, expect, tmp_path):
     run = subprocess.run([sys.executable, str(EXAMPLES / script), *args], capture_output=True, text=True, cwd=tmp_path)
     assert run.returncode == 0, run.stderr

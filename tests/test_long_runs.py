@@ -101,8 +101,7 @@ def test_antialias_taps_are_scipys_decimation_filter():
     signal_ = pytest.importorskip("scipy.signal")
     for d in (2, 5, 10):
         taps = gearcore.dynamics.decimation.antialias_taps(d)
-        assert np.allclose(taps, signal_.firwin(20 * d + 1, 1.0 / d, window="hamming"),
-                           rtol=0, atol=1e-15)
+        assert np.allclose(taps, signal_.firwin(20 * d + 1, 1.0 / d, window="hamming"), rtol=0, atol=1e-15)
 
 
 def test_decimated_output_is_the_filtered_full_rate_record():
@@ -159,8 +158,9 @@ def test_welch_accumulator_does_not_depend_on_the_chunking():
         for piece in np.array_split(x, pieces):
             acc.update(piece)
         results.append(acc.result())
-    assert all(np.array_equal(r.pxx, results[0].pxx) and np.array_equal(r.cepstrum, results[0].cepstrum)
-               for r in results)
+    assert all(
+        np.array_equal(r.pxx, results[0].pxx) and np.array_equal(r.cepstrum, results[0].cepstrum) for r in results
+    )
     signal_ = pytest.importorskip("scipy.signal")
     _, pxx = signal_.welch(x, fs=1000.0, nperseg=256, window="hamming", scaling="spectrum")
     assert np.allclose(results[0].pxx, pxx, rtol=1e-10, atol=0)
@@ -227,8 +227,9 @@ def test_hdf5_file_holds_the_record_units_and_parameters(tmp_path):
 
 
 def _child(code: str, *args: str) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-c", textwrap.dedent(code), *args], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [sys.executable, "-c", textwrap.dedent(code), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
 
 
 INTERRUPTED = """

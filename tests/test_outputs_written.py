@@ -23,7 +23,8 @@ RUNS = {
     "torsional, exact": dict(model="torsional", method="exact"),
     "potential energy": dict(stiffness=gearcore.PotentialEnergyStiffness(gearcore.GearPair())),
     "potential energy, torsional": dict(
-        stiffness=gearcore.PotentialEnergyStiffness(gearcore.GearPair()), model="torsional"),
+        stiffness=gearcore.PotentialEnergyStiffness(gearcore.GearPair()), model="torsional"
+    ),
 }
 
 
@@ -73,7 +74,8 @@ def large_outputs():
         "power cepstrum": lambda: list(gearcore.power_cepstrum(x, fs=1000.0)),
         "simulate's record": lambda: record(gearcore.simulate(duration=LARGE / 20_000.0, discard=0.0)),
         "simulate's record, torsional": lambda: record(
-            gearcore.simulate(duration=LARGE / 20_000.0, discard=0.0, model="torsional")),
+            gearcore.simulate(duration=LARGE / 20_000.0, discard=0.0, model="torsional")
+        ),
     }
 
 
@@ -118,6 +120,7 @@ def test_large_two_dimensional_outputs_are_in_c_order():
 def test_the_integrators_out_arrays_are_written_returned_and_checked():
     """simulate's record is written through Integrator.advance's `out` (its chunk's rows)."""
     from gearcore import _gearcore
+
     timeline = gearcore.RectangularStiffness().timeline(gearcore.GearPair(), 550.0)
 
     def advance(**kw):
@@ -150,13 +153,15 @@ def test_the_ndof_integrators_out_rows_are_written_and_its_state_continues_the_r
     """N DOF: u, v, a as (n, dof) rows of the caller's arrays; the state after two calls is the
     one of one call, and so are the samples."""
     from gearcore import _gearcore
+
     pair = gearcore.GearPair()
     timeline = gearcore.RectangularStiffness().timeline(pair, 550.0)
     m, d = np.diag([pair.inertia1, pair.inertia2]), [pair.base_radius1, pair.base_radius2]
 
     def integrator():
-        return _gearcore.Integrator(timeline, m, 0.0, 4.6e-6, 20_000.0, 5, mesh_direction=d,
-                                    force=[20.0, 20.0 * d[1] / d[0]], u=[1e-4, 5e-5])
+        return _gearcore.Integrator(
+            timeline, m, 0.0, 4.6e-6, 20_000.0, 5, mesh_direction=d, force=[20.0, 20.0 * d[1] / d[0]], u=[1e-4, 5e-5]
+        )
 
     one = integrator()
     whole = one.advance(100)

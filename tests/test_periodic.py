@@ -13,11 +13,14 @@ MESH_FREQUENCY = PAIR.mesh_frequency(550.0)
 FS = 100 * MESH_FREQUENCY  # 100 samples per mesh period, so that periods fall on samples
 
 
-@pytest.mark.parametrize("defects, cycles", [
-    ((), 1),
-    ((gearcore.LocalizedDefect("pinion", 3, 0.3),), 22),
-    ((gearcore.LocalizedDefect("wheel", 7, 0.3),), 44),
-])
+@pytest.mark.parametrize(
+    "defects, cycles",
+    [
+        ((), 1),
+        ((gearcore.LocalizedDefect("pinion", 3, 0.3),), 22),
+        ((gearcore.LocalizedDefect("wheel", 7, 0.3),), 44),
+    ],
+)
 def test_the_periodic_response_repeats_itself_over_its_period(defects, cycles):
     state = gearcore.steady_state(gearcore.Case(defects=defects))
     assert state.period == pytest.approx(cycles / MESH_FREQUENCY, rel=1e-12)
@@ -25,8 +28,8 @@ def test_the_periodic_response_repeats_itself_over_its_period(defects, cycles):
     run = gearcore.simulate(defects=defects, method="exact", start="periodic", fs=FS, duration=2.5 * n / FS)
     assert run.record.discard == 0.0 and run.q[0] == state.q
     scale = run.static_deflection
-    assert np.abs(run.q[n:2 * n] - run.q[:n]).max() < 1e-12 * scale
-    assert np.abs(run.q[2 * n:] - run.q[: run.q.size - 2 * n]).max() < 1e-12 * scale
+    assert np.abs(run.q[n : 2 * n] - run.q[:n]).max() < 1e-12 * scale
+    assert np.abs(run.q[2 * n :] - run.q[: run.q.size - 2 * n]).max() < 1e-12 * scale
 
 
 def test_a_transient_decays_towards_it_at_the_rate_of_the_floquet_multipliers():

@@ -302,8 +302,9 @@ def test_torsional_and_elastic_models_agree_to_rounding(damping):
     np.testing.assert_allclose(torsional.velocity, elastic.velocity, rtol=0, atol=1e-11 * STATIC * w0)
     np.testing.assert_allclose(torsional.acceleration, elastic.acceleration, rtol=0, atol=1e-11 * STATIC * w0**2)
     np.testing.assert_allclose(R1 * torsional.theta1 + R2 * torsional.theta2, torsional.q, rtol=0, atol=1e-14 * STATIC)
-    np.testing.assert_allclose(R1 * torsional.omega1 + R2 * torsional.omega2, torsional.velocity,
-                               rtol=0, atol=1e-14 * STATIC * w0)
+    np.testing.assert_allclose(
+        R1 * torsional.omega1 + R2 * torsional.omega2, torsional.velocity, rtol=0, atol=1e-14 * STATIC * w0
+    )
     # The rigid-body mode (r1 theta1 = -r2 theta2, M-orthogonal coordinate J1 theta1 / r1 -
     # J2 theta2 / r2) is not forced: it moves only by rounding.
     rigid = J1 * torsional.theta1 / R1 - J2 * torsional.theta2 / R2
@@ -350,7 +351,12 @@ def test_newmark_sdof_free_and_forced_match_closed_form_and_solve_ivp():
 
     sol = solve_ivp(
         lambda s, y: [y[1], (40.0 + 15.0 * math.sin(omega * s) - c * y[1] - k * y[0]) / m],
-        (0, t[-1]), [u0, v0], t_eval=t[::100], method="DOP853", rtol=1e-11, atol=1e-14,
+        (0, t[-1]),
+        [u0, v0],
+        t_eval=t[::100],
+        method="DOP853",
+        rtol=1e-11,
+        atol=1e-14,
     )
     np.testing.assert_allclose(sol.y[0], (up + x)[::100], rtol=0, atol=1e-9 * scale)  # the references agree
     np.testing.assert_allclose(u[::100], sol.y[0], rtol=0, atol=1e-5 * scale)
@@ -381,7 +387,12 @@ def test_simulate_with_constant_stiffness_matches_closed_form_and_solve_ivp():
     f_samples = torque(t_samples) / R1
     sol = solve_ivp(
         lambda s, y: [y[1], (np.interp(s, t_samples, f_samples) - c * y[1] - k * y[0]) / M_E],
-        (0, result.t[-1]), [u0, 0.0], t_eval=result.t, method="DOP853", rtol=1e-10, atol=1e-6 * STATIC * 1e-6,
+        (0, result.t[-1]),
+        [u0, 0.0],
+        t_eval=result.t,
+        method="DOP853",
+        rtol=1e-10,
+        atol=1e-6 * STATIC * 1e-6,
     )
     np.testing.assert_allclose(result.q, sol.y[0], rtol=0, atol=1e-7 * STATIC)
     np.testing.assert_allclose(result.velocity, sol.y[1], rtol=0, atol=1e-7 * STATIC * 2 * math.pi * 3426)
@@ -394,14 +405,24 @@ def test_simulate_with_constant_stiffness_and_fast_load_matches_solve_ivp():
     k = K_M
     omega = 2 * math.pi * 1500.0
     torque = lambda t: TORQUE * (1 + 0.3 * np.sin(omega * t))  # noqa: E731
-    result = simulate(stiffness=RectangularStiffness(k_max=k, k_min=k), torque=torque, duration=0.02,
-                      damping="constant", discard=0.005)
+    result = simulate(
+        stiffness=RectangularStiffness(k_max=k, k_min=k),
+        torque=torque,
+        duration=0.02,
+        damping="constant",
+        discard=0.005,
+    )
     c = 2 * 0.05 * math.sqrt(K_M * M_E)
     t_samples = np.arange(round((result.t[-1] + 2 / result.fs) * result.fs)) / result.fs
     f_samples = torque(t_samples) / R1
     sol = solve_ivp(
         lambda s, y: [y[1], (np.interp(s, t_samples, f_samples) - c * y[1] - k * y[0]) / M_E],
-        (0, result.t[-1]), [F / k, 0.0], t_eval=result.t, method="DOP853", rtol=1e-10, atol=1e-14,
+        (0, result.t[-1]),
+        [F / k, 0.0],
+        t_eval=result.t,
+        method="DOP853",
+        rtol=1e-10,
+        atol=1e-14,
         max_step=1 / result.fs,
     )
     err = np.max(np.abs(result.q - sol.y[0])) / STATIC
@@ -417,8 +438,13 @@ def test_sampled_load_with_defect_matches_solve_ivp_segment_by_segment(model):
     # fs, linear between).
     omega = 2 * math.pi * 1000.0
     torque = lambda t: TORQUE * (1 + 0.3 * np.sin(omega * t))  # noqa: E731
-    result = simulate(torque=torque, duration=0.012, discard=0.004, model=model,
-                      defects=[LocalizedDefect("pinion", tooth=1, severity=0.3)])
+    result = simulate(
+        torque=torque,
+        duration=0.012,
+        discard=0.004,
+        model=model,
+        defects=[LocalizedDefect("pinion", tooth=1, severity=0.3)],
+    )
     pinion = np.ones(Z1)
     pinion[1] = 0.7
     mult = tooth_mult(pinion, np.ones(Z2))
@@ -433,7 +459,12 @@ def test_sampled_load_with_defect_matches_solve_ivp_segment_by_segment(model):
         sel = (result.t >= a) & (result.t < b)
         sol = solve_ivp(
             lambda s, y: [y[1], (np.interp(s, t_samples, f_samples) - mu * k * y[1] - k * y[0]) / M_E],
-            (a, b), y, t_eval=np.concatenate([result.t[sel], [b]]), method="DOP853", rtol=1e-10, atol=1e-16,
+            (a, b),
+            y,
+            t_eval=np.concatenate([result.t[sel], [b]]),
+            method="DOP853",
+            rtol=1e-10,
+            atol=1e-16,
             max_step=1 / result.fs,
         )
         q[sel] = sol.y[0][:-1]
@@ -463,8 +494,9 @@ def test_newmark_matrices_match_solve_ivp_on_a_damped_three_dof_system():
         return np.concatenate([y[3:], minv @ (f - c @ y[3:] - k @ y[:3])])
 
     every = 50
-    sol = solve_ivp(rhs, (0, t[-1]), np.concatenate([u0, v0]), t_eval=t[::every], method="DOP853",
-                    rtol=1e-11, atol=1e-14)
+    sol = solve_ivp(
+        rhs, (0, t[-1]), np.concatenate([u0, v0]), t_eval=t[::every], method="DOP853", rtol=1e-11, atol=1e-14
+    )
     scale = np.max(np.abs(sol.y[:3]))
     np.testing.assert_allclose(u[::every], sol.y[:3].T, rtol=0, atol=2e-5 * scale)
     np.testing.assert_allclose(v[::every], sol.y[3:].T, rtol=0, atol=2e-5 * scale * 250)
@@ -568,7 +600,12 @@ def test_simulate_fourier_stiffness_matches_solve_ivp():
     mu = _mu()
     sol = solve_ivp(
         lambda s, y: [y[1], (F - mu * k_of(s) * y[1] - k_of(s) * y[0]) / M_E],
-        (0, result.t[-1]), [F / k_of(0.0), 0.0], t_eval=result.t, method="DOP853", rtol=1e-10, atol=1e-16,
+        (0, result.t[-1]),
+        [F / k_of(0.0), 0.0],
+        t_eval=result.t,
+        method="DOP853",
+        rtol=1e-10,
+        atol=1e-16,
     )
     err = np.max(np.abs(result.q - sol.y[0])) / STATIC
     print(f"Fourier stiffness: max |q - solve_ivp| = {err:.2e} of F/k_m")

@@ -28,8 +28,10 @@ def marks(ax, family):
 
 @pytest.mark.slow
 def test_import_gearcore_does_not_import_matplotlib():
-    code = ("import sys, gearcore; assert 'matplotlib' not in sys.modules; gearcore.plot; "
-            "assert 'matplotlib' in sys.modules")
+    code = (
+        "import sys, gearcore; assert 'matplotlib' not in sys.modules; gearcore.plot; "
+        "assert 'matplotlib' in sys.modules"
+    )
     subprocess.run([sys.executable, "-c", code], check=True)
 
 

@@ -103,7 +103,9 @@ def test_missing_tooth_and_spall(model):
     assert model.timeline(PAIR, 550.0, [gearcore.MissingTooth("pinion", 3)]).stiffness_at(t)[0] == 0.0
     # A spall over half the face at the pitch point: the contact width halves there (the Hertz
     # compliance doubles) and the thin notch adds a little bending and shear compliance.
-    pitch = np.argmin(np.abs(model.rolls(model.positions())[0] - model.tooth("pinion").base_radius * math.tan(math.radians(20))))
+    pitch = np.argmin(
+        np.abs(model.rolls(model.positions())[0] - model.tooth("pinion").base_radius * math.tan(math.radians(20)))
+    )
     s_pitch = model.positions()[pitch]
     spall = gearcore.ToothSpall("pinion", 0, start=-0.5e-3, length=1e-3, width=0.01, depth=1e-4)
     k_spall = model.pair_curve(np.array([s_pitch]), [spall])[0]
@@ -133,8 +135,16 @@ def test_severity_defects_compose_with_the_geometry(model):
         (lambda: gearcore.ToothCrack("pinion", 0, depth=-1.0), "depth"),
         (lambda: gearcore.ToothCrack("pinion", 0, depth=1e-3, angle=120.0), "angle"),
         (lambda: gearcore.ToothSpall("gear", 0), "gear"),
-        (lambda: gearcore.PotentialEnergyStiffness(PAIR).timeline(PAIR, 550.0, [gearcore.ToothCrack("pinion", 0, 0.01)]), "depth"),
-        (lambda: gearcore.PotentialEnergyStiffness(PAIR).timeline(PAIR, 550.0, [gearcore.MissingTooth("wheel", 44)]), "tooth"),
+        (
+            lambda: gearcore.PotentialEnergyStiffness(PAIR).timeline(
+                PAIR, 550.0, [gearcore.ToothCrack("pinion", 0, 0.01)]
+            ),
+            "depth",
+        ),
+        (
+            lambda: gearcore.PotentialEnergyStiffness(PAIR).timeline(PAIR, 550.0, [gearcore.MissingTooth("wheel", 44)]),
+            "tooth",
+        ),
         (lambda: gearcore.PotentialEnergyStiffness(PAIR).timeline(gearcore.GearPair(z1=23), 550.0), "pair"),
     ],
 )
@@ -180,8 +190,9 @@ def _solve_ivp_q(result, timeline):
                 k = k_of(t)
                 return [s[1], (force - mu * k * s[1] - k * s[0]) / m]
 
-            sol = solve_ivp(rhs, (t0, t1), y, method="DOP853", rtol=1e-12, atol=1e-12 * result.static_deflection,
-                            dense_output=True)
+            sol = solve_ivp(
+                rhs, (t0, t1), y, method="DOP853", rtol=1e-12, atol=1e-12 * result.static_deflection, dense_output=True
+            )
             inside = (result.t >= t0) & (result.t <= t1)
             q[inside] = sol.sol(result.t[inside])[0]
             y = sol.y[:, -1]
@@ -194,8 +205,9 @@ def test_simulate_follows_the_smooth_stiffness_like_solve_ivp_at_second_order(mo
     error is Newmark's, falling at second order in the substeps, not the tables' (whose own
     error, 1e-13 of the static deflection, would stop that fall)."""
     crack = gearcore.ToothCrack.of_thickness(0.3, "pinion", 3, tooth_geometry=model.tooth("pinion"))
-    runs = [gearcore.simulate(stiffness=model, defects=[crack], duration=0.02, discard=0.0, substeps=s)
-            for s in (300, 600)]
+    runs = [
+        gearcore.simulate(stiffness=model, defects=[crack], duration=0.02, discard=0.0, substeps=s) for s in (300, 600)
+    ]
     timeline = model.timeline(PAIR, runs[0].case.speed_rpm, [crack])
     reference = _solve_ivp_q(runs[0], timeline)
     errors = [np.abs(r.q - reference).max() / r.static_deflection for r in runs]

@@ -46,16 +46,27 @@ def rectangular_cases(draw):
     """Keyword arguments of simulate: a random rectangular stiffness, defects, speed and damping."""
     k_min = draw(st.floats(1e7, 6e7))
     # k_max > k_min: a constant stiffness holds the static deflection, which both methods give exactly.
-    stiffness = gearcore.RectangularStiffness(k_max=k_min * draw(st.floats(1.2, 3.0)), k_min=k_min,
-                                              contact_ratio=draw(st.floats(1.05, 1.95)))
-    return dict(stiffness=stiffness, defects=draw(defects()), speed_rpm=draw(st.floats(200.0, 3000.0)),
-                damping_ratio=draw(st.floats(0.05, 0.3)), damping=draw(st.sampled_from(["proportional", "constant"])))
+    stiffness = gearcore.RectangularStiffness(
+        k_max=k_min * draw(st.floats(1.2, 3.0)), k_min=k_min, contact_ratio=draw(st.floats(1.05, 1.95))
+    )
+    return dict(
+        stiffness=stiffness,
+        defects=draw(defects()),
+        speed_rpm=draw(st.floats(200.0, 3000.0)),
+        damping_ratio=draw(st.floats(0.05, 0.3)),
+        damping=draw(st.sampled_from(["proportional", "constant"])),
+    )
 
 
 @PROPERTIES
-@given(case=rectangular_cases(), model=st.sampled_from(["elastic", "torsional"]),
-       method=st.sampled_from(["newmark", "exact"]), decimate=st.sampled_from([1, 3]),
-       duration=st.floats(0.002, 0.02), chunk_samples=st.integers(1, 300))
+@given(
+    case=rectangular_cases(),
+    model=st.sampled_from(["elastic", "torsional"]),
+    method=st.sampled_from(["newmark", "exact"]),
+    decimate=st.sampled_from([1, 3]),
+    duration=st.floats(0.002, 0.02),
+    chunk_samples=st.integers(1, 300),
+)
 def test_chunks_concatenated_are_the_one_run_bit_for_bit(case, model, method, decimate, duration, chunk_samples):
     options = dict(case, model=model, method=method, decimate=decimate, duration=duration)
     whole = gearcore.simulate(**options)
@@ -157,8 +168,9 @@ def test_newmark_on_a_random_stable_system_converges_to_it_at_second_order(syste
 def test_the_reference_is_the_closed_form_of_a_damped_oscillator():
     """The expm construction itself, on u'' + 2 zeta w u' + w^2 u = 0 from u = 1."""
     w, zeta, dt = 2.0, 0.1, 0.05
-    u, _ = expm_reference(np.eye(1), np.array([[2 * zeta * w]]), np.array([[w * w]]), np.zeros((101, 1)), dt,
-                          np.ones(1), np.zeros(1))
+    u, _ = expm_reference(
+        np.eye(1), np.array([[2 * zeta * w]]), np.array([[w * w]]), np.zeros((101, 1)), dt, np.ones(1), np.zeros(1)
+    )
     t = dt * np.arange(101)
     wd = w * np.sqrt(1 - zeta**2)
     closed = np.exp(-zeta * w * t) * (np.cos(wd * t) + zeta * w / wd * np.sin(wd * t))

@@ -107,8 +107,9 @@ def test_mesh_stiffness_against_ross():
         steel = materials.Material(name="gear_steel_gc", rho=7800.0, E=2.068e11, Poisson=0.3)
         bore = 2 * 0.5 * MODEL.tooth("pinion").start[2]
         pinion = gear_element.GearElementTVMS(0, steel, 0.02, bore, 2e-3, 22, pr_angle=math.radians(20.0))
-        wheel = gear_element.GearElementTVMS(1, steel, 0.02, 2 * 0.5 * MODEL.tooth("wheel").start[2], 2e-3, 44,
-                                             pr_angle=math.radians(20.0))
+        wheel = gear_element.GearElementTVMS(
+            1, steel, 0.02, 2 * 0.5 * MODEL.tooth("wheel").start[2], 2e-3, 44, pr_angle=math.radians(20.0)
+        )
         mesh = gear_element.Mesh(pinion, wheel)
         _, k_ross = mesh.get_stiffness_for_mesh_period(n_points=400)
     k_ross = np.asarray(k_ross, dtype=float)

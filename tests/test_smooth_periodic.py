@@ -23,8 +23,9 @@ def test_newmark_periodic_state_converges_to_the_exact_one_at_second_order():
     eps, te, k, m, f = 1.656, 60.0 / (22 * 550.0), 3e7, 0.10745, 967.0
     mu = 2 * 0.05 * math.sqrt(m / 4.5e7)
     flat = _gearcore.TabulatedMesh(eps, te, np.full((1, 16), k), [0], [0])
-    exact_q, exact_v, _, _ = _gearcore.periodic_state(_gearcore.RectangularMesh(2 * k, k, eps, te, [1.0] * 22, [1.0] * 44),
-                                                      m, 0.0, mu, f)
+    exact_q, exact_v, _, _ = _gearcore.periodic_state(
+        _gearcore.RectangularMesh(2 * k, k, eps, te, [1.0] * 22, [1.0] * 44), m, 0.0, mu, f
+    )
     errors = []
     for rate in (FS * 189, FS * 189 * 4):
         q, v, _ = _newmark_periodic_state(flat, m, 0.0, mu, f, rate, 0.5, 0.25)
@@ -36,8 +37,11 @@ def test_newmark_periodic_state_converges_to_the_exact_one_at_second_order():
 
 @pytest.mark.parametrize("crack", [None, 0.3], ids=["healthy", "cracked"])
 def test_the_periodic_start_repeats_and_is_where_a_long_run_arrives(crack):
-    defects = [] if crack is None else [gearcore.ToothCrack.of_thickness(crack, "pinion", 3,
-                                                                      tooth_geometry=MODEL.tooth("pinion"))]
+    defects = (
+        []
+        if crack is None
+        else [gearcore.ToothCrack.of_thickness(crack, "pinion", 3, tooth_geometry=MODEL.tooth("pinion"))]
+    )
     period = 100 if crack is None else 100 * PAIR.z1  # samples: the mesh period, one pinion turn
     kw = dict(stiffness=MODEL, defects=defects, speed_rpm=RPM, fs=FS, duration=2 * period / FS)
     periodic = gearcore.simulate(start="periodic", **kw)

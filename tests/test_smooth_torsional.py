@@ -32,13 +32,47 @@ def chain():
     return m, 1e-5 * k, k, np.array([0.0, R1, R2, 0.0]), np.array([[20.0, 0.0, 0.0, 20.0 * R2 / R1]])
 
 
-def integrate(mesh, m, c, k, mesh_direction, mesh_damping_constant, mesh_damping_proportional, force, force_interval,
-              fs, substeps, n_out, step=0, u=None, v=None, a=None, gamma=0.5, beta=0.25):
+def integrate(
+    mesh,
+    m,
+    c,
+    k,
+    mesh_direction,
+    mesh_damping_constant,
+    mesh_damping_proportional,
+    force,
+    force_interval,
+    fs,
+    substeps,
+    n_out,
+    step=0,
+    u=None,
+    v=None,
+    a=None,
+    gamma=0.5,
+    beta=0.25,
+):
     """One call of the kernel's integrator over n_out samples: (u, v, a, k) and its end state."""
     constant = force_interval is None
-    run = _gearcore.Integrator(mesh, m, mesh_damping_constant, mesh_damping_proportional, fs, substeps, c=c, k=k,
-                               mesh_direction=mesh_direction, force=np.ravel(force) if constant else None,
-                               force_interval=force_interval, step=step, u=u, v=v, a=a, gamma=gamma, beta=beta)
+    run = _gearcore.Integrator(
+        mesh,
+        m,
+        mesh_damping_constant,
+        mesh_damping_proportional,
+        fs,
+        substeps,
+        c=c,
+        k=k,
+        mesh_direction=mesh_direction,
+        force=np.ravel(force) if constant else None,
+        force_interval=force_interval,
+        step=step,
+        u=u,
+        v=v,
+        a=a,
+        gamma=gamma,
+        beta=beta,
+    )
     arrays = run.advance(n_out, force=None if constant else force)
     return (*arrays, run.state)
 
@@ -113,28 +147,43 @@ def test_chunked_torsional_run_is_one_run_bit_for_bit(chunk_samples, fs):
 def _args(**change):
     m, c, k, d, f = chain()
     mesh = MODEL.timeline(PAIR, 550.0)
-    args = dict(mesh=mesh, m=m, c=c, k=k, mesh_direction=d, mesh_damping_constant=0.0,
-                mesh_damping_proportional=1e-6, force=f, force_interval=None, fs=20_000.0, substeps=10, n_out=10)
+    args = dict(
+        mesh=mesh,
+        m=m,
+        c=c,
+        k=k,
+        mesh_direction=d,
+        mesh_damping_constant=0.0,
+        mesh_damping_proportional=1e-6,
+        force=f,
+        force_interval=None,
+        fs=20_000.0,
+        substeps=10,
+        n_out=10,
+    )
     args.update(change)
     return args
 
 
-@pytest.mark.parametrize("change, word", [
-    (dict(m=np.eye(3)), "m"),
-    (dict(k=np.ones((4, 3))), "k"),
-    (dict(force=np.ones((1, 3))), "force"),
-    (dict(force=np.ones((3, 4))), "force"),
-    (dict(mesh_direction=np.ones(3)), "mesh_direction"),
-    (dict(m=-np.eye(4)), "m"),
-    (dict(u=[0.0] * 3), "u"),
-    (dict(a=[0.0] * 3), "a"),
-    (dict(a=[math.nan] * 4), "a"),
-    (dict(step=3), "state"),
-    (dict(fs=-1.0), "fs"),
-    (dict(substeps=0), "substeps"),
-    (dict(gamma=0.3), "gamma"),
-    (dict(mesh_damping_proportional=-1.0), "damping"),
-])
+@pytest.mark.parametrize(
+    "change, word",
+    [
+        (dict(m=np.eye(3)), "m"),
+        (dict(k=np.ones((4, 3))), "k"),
+        (dict(force=np.ones((1, 3))), "force"),
+        (dict(force=np.ones((3, 4))), "force"),
+        (dict(mesh_direction=np.ones(3)), "mesh_direction"),
+        (dict(m=-np.eye(4)), "m"),
+        (dict(u=[0.0] * 3), "u"),
+        (dict(a=[0.0] * 3), "a"),
+        (dict(a=[math.nan] * 4), "a"),
+        (dict(step=3), "state"),
+        (dict(fs=-1.0), "fs"),
+        (dict(substeps=0), "substeps"),
+        (dict(gamma=0.3), "gamma"),
+        (dict(mesh_damping_proportional=-1.0), "damping"),
+    ],
+)
 def test_bad_input_to_the_kernel_is_named(change, word):
     with pytest.raises(ValueError, match=word):
         integrate(**_args(**change))
@@ -147,8 +196,11 @@ def test_an_indefinite_shaft_is_a_solver_error():
 
 
 def test_bad_simulate_arguments_are_named():
-    for kw, word in ((dict(method="exact"), "method"), (dict(threads=2), "threads|method"),
-                     (dict(start="periodic"), "start")):
+    for kw, word in (
+        (dict(method="exact"), "method"),
+        (dict(threads=2), "threads|method"),
+        (dict(start="periodic"), "start"),
+    ):
         with pytest.raises(ValueError, match=word):
             gearcore.simulate(stiffness=MODEL, model="torsional", duration=0.01, **kw)
     with pytest.raises(TypeError, match="stiffness"):

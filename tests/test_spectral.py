@@ -1,7 +1,6 @@
 """Spectra and cepstra against independent references: scipy.signal, numpy FFT formulas,
 closed forms, and round trips."""
 
-
 import numpy as np
 import pytest
 import scipy.fft as sfft

@@ -28,8 +28,12 @@ def light_grid():
 
 def test_grid_is_the_cartesian_product_last_axis_fastest():
     cases = gearcore.grid(a=[1, 2], b=["x", "y"], c=[0.5])
-    assert cases == [{"a": 1, "b": "x", "c": 0.5}, {"a": 1, "b": "y", "c": 0.5},
-                     {"a": 2, "b": "x", "c": 0.5}, {"a": 2, "b": "y", "c": 0.5}]
+    assert cases == [
+        {"a": 1, "b": "x", "c": 0.5},
+        {"a": 1, "b": "y", "c": 0.5},
+        {"a": 2, "b": "x", "c": 0.5},
+        {"a": 2, "b": "y", "c": 0.5},
+    ]
     with pytest.raises(TypeError, match="speed_rpm"):
         gearcore.grid(speed_rpm=550.0)
     with pytest.raises(ValueError, match="severity"):
@@ -39,8 +43,9 @@ def test_grid_is_the_cartesian_product_last_axis_fastest():
 def test_case_indicators_are_those_of_the_simulated_record():
     result = gearcore.sweep([dict(BASE, severity=0.3, tooth=2, gear="wheel", noise={"q": 1e-7})], workers=1)
     (case,) = result.cases
-    direct = gearcore.simulate(**BASE, defects=[gearcore.LocalizedDefect("wheel", 2, 0.3)], noise={"q": 1e-7},
-                               seed=case["seed"])
+    direct = gearcore.simulate(
+        **BASE, defects=[gearcore.LocalizedDefect("wheel", 2, 0.3)], noise={"q": 1e-7}, seed=case["seed"]
+    )
     assert result.outcomes[case["id"]]["indicators"] == condition_indicators(direct)
     assert case["label"] == "localized wheel tooth 2"
     d = direct.q - direct.q.mean()

@@ -10,7 +10,7 @@ FS, F = 20_000.0, 9.1667  # fs / f = 2181.8 samples per turn: not an integer
 
 def pulse_train(f=F, n=60_000, noise=0.5, seed=0):
     t = np.arange(n) / FS
-    return np.exp(-(((t * f) % 1.0) - 0.25) ** 2 / 2e-5) + np.random.default_rng(seed).normal(0, noise, n)
+    return np.exp(-((((t * f) % 1.0) - 0.25) ** 2) / 2e-5) + np.random.default_rng(seed).normal(0, noise, n)
 
 
 def test_average_recovers_a_once_per_turn_pulse_under_noise():

@@ -3,11 +3,12 @@ the one-shot estimate; the (axis, values) returns of the cepstra."""
 
 import warnings
 
-import gearcore
-import gearcore.signal
 import numpy as np
 import pytest
 import scipy.signal as ss
+
+import gearcore
+import gearcore.signal
 from gearcore.signal.averaging import WelchAccumulator, cepstrum_of_spectrum
 
 
@@ -25,13 +26,16 @@ def assert_close(got, want, rtol=1e-12):
 
 
 @pytest.mark.parametrize("window", ["hann", "boxcar", "hamming", "blackman", "flattop", ("kaiser", 8.6)])
-@pytest.mark.parametrize("n, nperseg, noverlap, nfft", [
-    (1000, None, None, None),  # scipy's defaults: 256, 128
-    (999, 101, 0, None),  # odd lengths, no overlap
-    (1001, 64, 63, 100),  # the largest overlap, zero padding
-    (777, 200, 50, 257),  # odd nfft
-    (300, 300, None, None),  # one segment
-])
+@pytest.mark.parametrize(
+    "n, nperseg, noverlap, nfft",
+    [
+        (1000, None, None, None),  # scipy's defaults: 256, 128
+        (999, 101, 0, None),  # odd lengths, no overlap
+        (1001, 64, 63, 100),  # the largest overlap, zero padding
+        (777, 200, 50, 257),  # odd nfft
+        (300, 300, None, None),  # one segment
+    ],
+)
 @pytest.mark.parametrize("scaling", ["density", "spectrum"])
 def test_welch_matches_scipy(rng, window, n, nperseg, noverlap, nfft, scaling):
     x = rng.normal(size=n) + 0.5
@@ -81,21 +85,24 @@ def test_welch_defaults_are_scipys(rng):
     assert_close(P, P_ref)
 
 
-@pytest.mark.parametrize("call, kind, name", [
-    (lambda x: gearcore.signal.welch(x, nperseg=64, noverlap=64), ValueError, "noverlap"),
-    (lambda x: gearcore.signal.welch(x, nperseg=64, nfft=63), ValueError, "nfft"),
-    (lambda x: gearcore.signal.welch(x, average="max"), ValueError, "average"),
-    (lambda x: gearcore.signal.welch(x, scaling="psd"), ValueError, "scaling"),
-    (lambda x: gearcore.signal.welch(x, window="hanm"), ValueError, "window"),
-    (lambda x: gearcore.signal.welch(x, window=np.ones(10), nperseg=20), ValueError, "window"),
-    (lambda x: gearcore.signal.welch(x, window=np.ones(1000)), ValueError, "window"),
-    (lambda x: gearcore.signal.welch(x, window=np.zeros(64)), ValueError, "window"),
-    (lambda x: gearcore.signal.welch(x, detrend="quadratic"), ValueError, "detrend"),
-    (lambda x: gearcore.signal.welch(x, fs=-1.0), ValueError, "fs"),
-    (lambda x: gearcore.signal.welch(x, nperseg=2.5), TypeError, "nperseg"),
-    (lambda x: gearcore.signal.welch(np.where(x > 1, np.nan, x)), ValueError, "x"),
-    (lambda x: gearcore.signal.welch(x[:0]), ValueError, "x"),
-])
+@pytest.mark.parametrize(
+    "call, kind, name",
+    [
+        (lambda x: gearcore.signal.welch(x, nperseg=64, noverlap=64), ValueError, "noverlap"),
+        (lambda x: gearcore.signal.welch(x, nperseg=64, nfft=63), ValueError, "nfft"),
+        (lambda x: gearcore.signal.welch(x, average="max"), ValueError, "average"),
+        (lambda x: gearcore.signal.welch(x, scaling="psd"), ValueError, "scaling"),
+        (lambda x: gearcore.signal.welch(x, window="hanm"), ValueError, "window"),
+        (lambda x: gearcore.signal.welch(x, window=np.ones(10), nperseg=20), ValueError, "window"),
+        (lambda x: gearcore.signal.welch(x, window=np.ones(1000)), ValueError, "window"),
+        (lambda x: gearcore.signal.welch(x, window=np.zeros(64)), ValueError, "window"),
+        (lambda x: gearcore.signal.welch(x, detrend="quadratic"), ValueError, "detrend"),
+        (lambda x: gearcore.signal.welch(x, fs=-1.0), ValueError, "fs"),
+        (lambda x: gearcore.signal.welch(x, nperseg=2.5), TypeError, "nperseg"),
+        (lambda x: gearcore.signal.welch(np.where(x > 1, np.nan, x)), ValueError, "x"),
+        (lambda x: gearcore.signal.welch(x[:0]), ValueError, "x"),
+    ],
+)
 def test_welch_names_the_bad_parameter(rng, call, kind, name):
     with pytest.raises(kind, match=name):
         call(rng.normal(size=500))

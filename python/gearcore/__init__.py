@@ -13,8 +13,8 @@ from .diagnosis import Diagnosis, Indicators, diagnose, indicators
 from .dynamics import (
     Case,
     Record,
-    Solver,
     SimulationResult,
+    Solver,
     SteadyState,
     SweepResult,
     grid,

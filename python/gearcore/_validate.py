@@ -6,7 +6,8 @@ from __future__ import annotations
 import math
 import numbers
 import os
-from typing import Any, Iterable, Optional
+from collections.abc import Iterable
+from typing import Any, Optional
 
 import numpy as np
 
@@ -77,7 +78,9 @@ def float_array(name: str, value: Any, ndim: int | tuple[int, ...]) -> np.ndarra
     array = real_array(name, value)
     ndims = (ndim,) if isinstance(ndim, int) else ndim
     if array.ndim not in ndims:
-        raise ValueError(f"{name}: expected an array with {' or '.join(map(str, ndims))} dimension(s), got shape {array.shape}")
+        raise ValueError(
+            f"{name}: expected an array with {' or '.join(map(str, ndims))} dimension(s), got shape {array.shape}"
+        )
     if array.size == 0:
         raise ValueError(f"{name}: expected a non-empty array")
     array = np.ascontiguousarray(array, dtype=np.float64)

@@ -22,13 +22,13 @@ from typing import Any, Callable, Optional
 
 import numpy as np
 
-from .signal.cepstrum import power_cepstrum
-from .model.defects import DistributedDefect, LocalizedDefect
 from .diagnosis.verdict import diagnose
-from .model.gear import GearPair
-from .signal.readings import GearFrequencies, gear_frequencies, rahmonic_amplitudes, sideband_amplitudes
 from .dynamics.parameters import Case, Record
 from .dynamics.simulation import SimulationResult, simulate
+from .model.defects import DistributedDefect, LocalizedDefect
+from .model.gear import GearPair
+from .signal.cepstrum import power_cepstrum
+from .signal.readings import GearFrequencies, gear_frequencies, rahmonic_amplitudes, sideband_amplitudes
 from .signal.spectrum import power_spectrum
 
 CASES = ("healthy", "localised", "distributed_some", "distributed_all")
@@ -77,8 +77,10 @@ def signatures(x: np.ndarray, fs: float, gear: GearFrequencies) -> dict[str, lis
     """Mesh-harmonic, sideband and rahmonic amplitudes of one record (module notes)."""
     f, S = power_spectrum(x, fs, window="hann", scaling="spectrum")
     tol = max(f[1] - f[0], 0.1 * gear.f2)
-    mesh = [float(np.sqrt(2.0 * sideband_amplitudes(f, S, k * gear.fe, gear.f1, [0], tolerance=tol).value[0]))
-            for k in range(1, 5)]
+    mesh = [
+        float(np.sqrt(2.0 * sideband_amplitudes(f, S, k * gear.fe, gear.f1, [0], tolerance=tol).value[0]))
+        for k in range(1, 5)
+    ]
     sidebands = np.sqrt(2.0 * sideband_amplitudes(f, S, gear.fe, gear.f1, SIDEBAND_ORDERS, tolerance=tol).value)
     tau, c = power_cepstrum(x, fs=fs)
     return {
@@ -93,13 +95,20 @@ def _ratios(values: dict[str, list[float]], healthy: dict[str, list[float]]) -> 
     return {k: [v / h if h != 0 else float("nan") for v, h in zip(values[k], healthy[k])] for k in values}
 
 
-def run_cases(settings: PaperSettings, pair: GearPair = GearPair(),
-              progress: Optional[Callable[[str], None]] = None) -> dict[str, SimulationResult]:
+def run_cases(
+    settings: PaperSettings, pair: GearPair = GearPair(), progress: Optional[Callable[[str], None]] = None
+) -> dict[str, SimulationResult]:
     """Simulate the four cases; ``progress`` is called with each case's name when it is done."""
     results = {}
     for key, defects in paper_defects(settings).items():
-        results[key] = simulate(pair, defects=defects, speed_rpm=settings.speed_rpm, torque=settings.torque,
-                                duration=settings.duration, fs=settings.fs)
+        results[key] = simulate(
+            pair,
+            defects=defects,
+            speed_rpm=settings.speed_rpm,
+            torque=settings.torque,
+            duration=settings.duration,
+            fs=settings.fs,
+        )
         if progress is not None:
             progress(key)
     return results
@@ -128,8 +137,15 @@ def summarise(results: dict[str, SimulationResult], settings: PaperSettings) -> 
         }
     return {
         "paper": "Fakhfakh, Chaari & Haddar, Int J Adv Manuf Technol 25 (2005) 542-550",
-        "settings": {"speed_rpm": settings.speed_rpm, "torque_Nm": settings.torque, "severity": settings.severity,
-                     "tooth": settings.tooth, "gear": settings.gear, "duration_s": settings.duration, "fs_Hz": settings.fs},
+        "settings": {
+            "speed_rpm": settings.speed_rpm,
+            "torque_Nm": settings.torque,
+            "severity": settings.severity,
+            "tooth": settings.tooth,
+            "gear": settings.gear,
+            "duration_s": settings.duration,
+            "fs_Hz": settings.fs,
+        },
         "frequencies_Hz": {"f1": gear.f1, "f2": gear.f2, "fe": gear.fe},
         "quefrencies_s": {"1/f1": 1.0 / gear.f1, "1/f2": 1.0 / gear.f2, "T_e": 1.0 / gear.fe},
         "units": {"mesh_harmonics": "m", "sidebands_f1": "m", "rahmonics_pinion": "1", "rahmonics_mesh": "1"},
@@ -140,10 +156,15 @@ def summarise(results: dict[str, SimulationResult], settings: PaperSettings) -> 
 def table(summary: dict[str, Any]) -> str:
     """The signatures as a readable text table, each case against healthy."""
     fr = summary["frequencies_Hz"]
-    lines = [f"signatures (transmission error q; fe = {fr['fe']:.3f} Hz, f1 = {fr['f1']:.4f} Hz, "
-             f"1/f1 = {1 / fr['f1']:.4f} s, T_e = {1e3 / fr['fe']:.4f} ms); x n = ratio to healthy", ""]
-    header = (f"{'case':40s} {'fe, µm':>14s} {'2fe, µm':>14s} {'fe±f1, nm':>16s} {'fe±3f1, nm':>16s} "
-              f"{'c(1/f1)':>14s} {'c(T_e)':>14s}  verdict")
+    lines = [
+        f"signatures (transmission error q; fe = {fr['fe']:.3f} Hz, f1 = {fr['f1']:.4f} Hz, "
+        f"1/f1 = {1 / fr['f1']:.4f} s, T_e = {1e3 / fr['fe']:.4f} ms); x n = ratio to healthy",
+        "",
+    ]
+    header = (
+        f"{'case':40s} {'fe, µm':>14s} {'2fe, µm':>14s} {'fe±f1, nm':>16s} {'fe±3f1, nm':>16s} "
+        f"{'c(1/f1)':>14s} {'c(T_e)':>14s}  verdict"
+    )
     lines += [header, "-" * len(header)]
     for case in summary["cases"].values():
         s, r = case["signatures"], case["ratio_to_healthy"]
@@ -155,13 +176,18 @@ def table(summary: dict[str, Any]) -> str:
         side1_r = 0.5 * (r["sidebands_f1"][2] + r["sidebands_f1"][3])
         side3 = 0.5 * (s["sidebands_f1"][0] + s["sidebands_f1"][5])
         side3_r = 0.5 * (r["sidebands_f1"][0] + r["sidebands_f1"][5])
-        verdict = case["diagnosis"]["verdict"] + (f" ({case['diagnosis']['gear']})" if case["diagnosis"]["gear"]
-                                                  and "distributed" in case["diagnosis"]["verdict"] else "")
-        lines.append(f"{case['title']:40s} {cell(s['mesh_harmonics'][0], r['mesh_harmonics'][0], 1e6):>14s} "
-                     f"{cell(s['mesh_harmonics'][1], r['mesh_harmonics'][1], 1e6):>14s} "
-                     f"{cell(side1, side1_r, 1e9, '.4f'):>16s} {cell(side3, side3_r, 1e9, '.4f'):>16s} "
-                     f"{cell(s['rahmonics_pinion'][0], r['rahmonics_pinion'][0]):>14s} "
-                     f"{cell(s['rahmonics_mesh'][0], r['rahmonics_mesh'][0]):>14s}  {verdict}")
+        verdict = case["diagnosis"]["verdict"] + (
+            f" ({case['diagnosis']['gear']})"
+            if case["diagnosis"]["gear"] and "distributed" in case["diagnosis"]["verdict"]
+            else ""
+        )
+        lines.append(
+            f"{case['title']:40s} {cell(s['mesh_harmonics'][0], r['mesh_harmonics'][0], 1e6):>14s} "
+            f"{cell(s['mesh_harmonics'][1], r['mesh_harmonics'][1], 1e6):>14s} "
+            f"{cell(side1, side1_r, 1e9, '.4f'):>16s} {cell(side3, side3_r, 1e9, '.4f'):>16s} "
+            f"{cell(s['rahmonics_pinion'][0], r['rahmonics_pinion'][0]):>14s} "
+            f"{cell(s['rahmonics_mesh'][0], r['rahmonics_mesh'][0]):>14s}  {verdict}"
+        )
     return "\n".join(lines)
 
 
@@ -197,27 +223,50 @@ def write_figures(results: dict[str, SimulationResult], settings: PaperSettings,
         save(fig, f"fig{number}_{key}.png")
 
     fig = Figure(figsize=(7.5, 3.4), layout="constrained")
-    plot.plot_overlay(healthy.q, results["localised"].q, settings.fs, gear, kind="zoom",
-                      labels=("healthy", "localised defect"), ax=fig.add_subplot())
+    plot.plot_overlay(
+        healthy.q,
+        results["localised"].q,
+        settings.fs,
+        gear,
+        kind="zoom",
+        labels=("healthy", "localised defect"),
+        ax=fig.add_subplot(),
+    )
     fig.suptitle("Fig. 9 (simulated): zoom around fe, healthy and localised defect")
     save(fig, "fig9_zoom_localised.png")
 
     fig = Figure(figsize=(7.5, 5.5), layout="constrained")
     for harmonic, ax in zip((1, 2), fig.subplots(2, 1)):
-        plot.plot_overlay(healthy.q, results["distributed_all"].q, settings.fs, gear, kind="zoom", harmonic=harmonic,
-                          labels=("healthy", "distributed, all teeth"), ax=ax)
+        plot.plot_overlay(
+            healthy.q,
+            results["distributed_all"].q,
+            settings.fs,
+            gear,
+            kind="zoom",
+            harmonic=harmonic,
+            labels=("healthy", "distributed, all teeth"),
+            ax=ax,
+        )
     fig.suptitle("Fig. 11 (simulated): zoom around fe and 2 fe, healthy and distributed defect")
     save(fig, "fig11_zoom_distributed.png")
 
     fig = Figure(figsize=(7.5, 3.4), layout="constrained")
-    plot.plot_overlay(healthy.q, results["localised"].q, settings.fs, gear, kind="cepstrum",
-                      labels=("healthy", "localised defect"), ax=fig.add_subplot())
+    plot.plot_overlay(
+        healthy.q,
+        results["localised"].q,
+        settings.fs,
+        gear,
+        kind="cepstrum",
+        labels=("healthy", "localised defect"),
+        ax=fig.add_subplot(),
+    )
     save(fig, "cepstrum_healthy_vs_localised.png")
     return written
 
 
-def run_paper(settings: PaperSettings, out: Path, figures: bool = True,
-              progress: Optional[Callable[[str], None]] = None) -> tuple[dict[str, Any], list[Path], float]:
+def run_paper(
+    settings: PaperSettings, out: Path, figures: bool = True, progress: Optional[Callable[[str], None]] = None
+) -> tuple[dict[str, Any], list[Path], float]:
     """Simulate, summarise, and write summary.json, signatures.txt and the figures into
     ``out``; returns the summary, the files written and the elapsed time (s)."""
     start = time.perf_counter()

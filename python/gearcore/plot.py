@@ -49,14 +49,16 @@ def _axes(ax: Optional[Axes]) -> Axes:
 def _gear(gear: Optional[GearFrequencies]) -> Optional[GearFrequencies]:
     if gear is not None and not isinstance(gear, GearFrequencies):
         raise TypeError(
-            f"gear: expected GearFrequencies (gearcore.gear_frequencies) or None, got {type(gear).__name__}")
+            f"gear: expected GearFrequencies (gearcore.gear_frequencies) or None, got {type(gear).__name__}"
+        )
     return gear
 
 
 def _mark(ax: Axes, positions: Union[Sequence[float], np.ndarray], family: str, label: str) -> None:
     for i, x in enumerate(positions):
-        ax.axvline(x, color=COLOURS[family], linestyle=":", linewidth=0.9, gid=family,
-                   label=label if i == 0 else "_nolegend_")
+        ax.axvline(
+            x, color=COLOURS[family], linestyle=":", linewidth=0.9, gid=family, label=label if i == 0 else "_nolegend_"
+        )
 
 
 def _result(result: Any) -> SimulationResult:
@@ -117,8 +119,16 @@ def _amplitude(x: Any, fs: float) -> tuple[np.ndarray, np.ndarray]:
     return f, np.sqrt(2.0 * S)
 
 
-def plot_spectrum(x: Any, fs: float, gear: Optional[GearFrequencies] = None, *, f_max: float = 2000.0,
-                  unit: str = "m", label: Optional[str] = None, ax: Optional[Axes] = None) -> Axes:
+def plot_spectrum(
+    x: Any,
+    fs: float,
+    gear: Optional[GearFrequencies] = None,
+    *,
+    f_max: float = 2000.0,
+    unit: str = "m",
+    label: Optional[str] = None,
+    ax: Optional[Axes] = None,
+) -> Axes:
     """Amplitude spectrum in [0, ``f_max``] Hz on a log scale (paper Figs. 4a-7a), mesh
     harmonics marked when ``gear`` is given.
 
@@ -158,8 +168,16 @@ def plot_spectrum(x: Any, fs: float, gear: Optional[GearFrequencies] = None, *, 
     return ax
 
 
-def plot_cepstrum(x: Any, fs: float, gear: Optional[GearFrequencies] = None, *, tau_max: float = 0.25,
-                  rahmonics: int = 2, label: Optional[str] = None, ax: Optional[Axes] = None) -> Axes:
+def plot_cepstrum(
+    x: Any,
+    fs: float,
+    gear: Optional[GearFrequencies] = None,
+    *,
+    tau_max: float = 0.25,
+    rahmonics: int = 2,
+    label: Optional[str] = None,
+    ax: Optional[Axes] = None,
+) -> Axes:
     """Power cepstrum in (0, ``tau_max``] s (paper Figs. 4b-7b), with the mesh rahmonics
     k T_e (k <= 3) and the shaft rahmonics k / f1, k / f2 (k <= ``rahmonics``) marked when
     ``gear`` is given. The first 2 ms (the spectrum's envelope) are left out of the y range.
@@ -192,8 +210,18 @@ def plot_cepstrum(x: Any, fs: float, gear: Optional[GearFrequencies] = None, *, 
     return ax
 
 
-def plot_zoom(x: Any, fs: float, gear: GearFrequencies, *, harmonic: int = 1, half_width: float = 25.0,
-              orders: int = 2, unit: str = "m", label: Optional[str] = None, ax: Optional[Axes] = None) -> Axes:
+def plot_zoom(
+    x: Any,
+    fs: float,
+    gear: GearFrequencies,
+    *,
+    harmonic: int = 1,
+    half_width: float = 25.0,
+    orders: int = 2,
+    unit: str = "m",
+    label: Optional[str] = None,
+    ax: Optional[Axes] = None,
+) -> Axes:
     """Zoom spectrum on [k fe - half_width, k fe + half_width] (paper Figs. 9, 11: [176, 226]
     Hz around fe), by the chirp-z transform at 0.05 Hz steps, with the carrier k fe, the
     sidebands k fe +- n f1 and the wheel-only k fe +- n f2 (n odd) up to ``orders`` marked.
@@ -223,10 +251,13 @@ def plot_zoom(x: Any, fs: float, gear: GearFrequencies, *, harmonic: int = 1, ha
     f, Z = zoom_spectrum((x - x.mean()) * w, fs, centre - half_width, centre + half_width, n, endpoint=True)
     ax.semilogy(f, 2.0 * np.abs(Z) / w.sum(), linewidth=0.8, label=label, gid="data")
     _mark(ax, [centre], "mesh", f"{harmonic} fe" if harmonic > 1 else "fe")
-    sidebands = [centre + s * m * gear.f1 for m in range(1, orders + 1) for s in (-1, 1)
-                 if m * gear.f1 <= half_width]
-    wheel = [centre + s * m * gear.f2 for m in range(1, 2 * orders, 2) for s in (-1, 1)
-             if m * gear.f2 <= half_width and abs(m * gear.f2 / gear.f1 - round(m * gear.f2 / gear.f1)) > 1e-9]
+    sidebands = [centre + s * m * gear.f1 for m in range(1, orders + 1) for s in (-1, 1) if m * gear.f1 <= half_width]
+    wheel = [
+        centre + s * m * gear.f2
+        for m in range(1, 2 * orders, 2)
+        for s in (-1, 1)
+        if m * gear.f2 <= half_width and abs(m * gear.f2 / gear.f1 - round(m * gear.f2 / gear.f1)) > 1e-9
+    ]
     _mark(ax, sidebands, "sideband", "fe ± n f1")
     if wheel:
         _mark(ax, wheel, "wheel", "fe ± n f2 (wheel only)")
@@ -238,9 +269,17 @@ def plot_zoom(x: Any, fs: float, gear: GearFrequencies, *, harmonic: int = 1, ha
     return ax
 
 
-def plot_overlay(healthy: Any, defect: Any, fs: float, gear: Optional[GearFrequencies] = None, *,
-                 kind: str = "spectrum", labels: tuple[str, str] = ("healthy", "defect"),
-                 ax: Optional[Axes] = None, **options: Any) -> Axes:
+def plot_overlay(
+    healthy: Any,
+    defect: Any,
+    fs: float,
+    gear: Optional[GearFrequencies] = None,
+    *,
+    kind: str = "spectrum",
+    labels: tuple[str, str] = ("healthy", "defect"),
+    ax: Optional[Axes] = None,
+    **options: Any,
+) -> Axes:
     """A healthy and a defect record on one axes: ``kind`` "spectrum", "cepstrum" or "zoom"
     (the options of :func:`plot_spectrum`, :func:`plot_cepstrum` or :func:`plot_zoom`).
 

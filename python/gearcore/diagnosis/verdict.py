@@ -112,8 +112,10 @@ class Indicators:
 
     def as_dict(self) -> dict[str, Any]:
         """The indicators as plain Python values (lists for arrays), for JSON."""
-        return {f.name: (getattr(self, f.name).tolist() if f.name == "mesh_levels" else float(getattr(self, f.name)))
-                for f in fields(self)}
+        return {
+            f.name: (getattr(self, f.name).tolist() if f.name == "mesh_levels" else float(getattr(self, f.name)))
+            for f in fields(self)
+        }
 
 
 @dataclass(frozen=True)
@@ -169,8 +171,9 @@ def indicators(x: Any, fs: float, pair: GearPair, speed_rpm: float) -> Indicator
     te, t1, t2 = 1.0 / g.fe, 1.0 / g.f1, 1.0 / g.f2
     needed = 2.0 * (max(t1, t2) + 2.0 * te)
     if x.size / fs < needed:
-        raise ValueError(f"x: expected at least {needed:.3g} s of signal (two turns of the slower shaft), "
-                         f"got {x.size / fs:.3g} s")
+        raise ValueError(
+            f"x: expected at least {needed:.3g} s of signal (two turns of the slower shaft), got {x.size / fs:.3g} s"
+        )
     reach = (max(pair.z1, pair.z2) / 2.0) * g.f2  # the widest sideband family around a harmonic
     harmonics = int(min(MAX_HARMONICS, (min(BAND, fs / 2.0) - reach) // g.fe))
     if harmonics < 1:
@@ -271,23 +274,31 @@ def diagnose(
         base = indicators(baseline, fs, pair, speed_rpm)
     ratios = None
     if base is not None:
-        ratios = {k: (v / base.as_dict()[k] if base.as_dict()[k] != 0 else float("nan"))
-                  for k, v in ind.as_dict().items() if k != "mesh_levels"}
+        ratios = {
+            k: (v / base.as_dict()[k] if base.as_dict()[k] != 0 else float("nan"))
+            for k, v in ind.as_dict().items()
+            if k != "mesh_levels"
+        }
 
     reasons = []
     threshold = SIDEBAND_RATIO if base is None else max(SIDEBAND_RATIO, BASELINE_FACTOR * base.sideband_ratio)
     if ind.sideband_ratio >= threshold:
-        reasons.append(f"sidebands around the mesh harmonics: {ind.sideband_ratio:.3g} of the mesh energy "
-                       f"(>= {threshold:.3g})")
+        reasons.append(
+            f"sidebands around the mesh harmonics: {ind.sideband_ratio:.3g} of the mesh energy (>= {threshold:.3g})"
+        )
         gear = "wheel" if ind.wheel_share >= WHEEL_SHARE else "pinion"
-        reasons.append(f"wheel-only sidebands carry {ind.wheel_share:.3g} of the sideband energy "
-                       f"({'>=' if gear == 'wheel' else '<'} {WHEEL_SHARE}): the {gear}")
+        reasons.append(
+            f"wheel-only sidebands carry {ind.wheel_share:.3g} of the sideband energy "
+            f"({'>=' if gear == 'wheel' else '<'} {WHEEL_SHARE}): the {gear}"
+        )
         spread = ind.wheel_spread if gear == "wheel" else ind.pinion_spread
         prominence = ind.prominence_wheel if gear == "wheel" else ind.prominence_pinion
         if spread >= SPREAD:
             verdict = LOCALISED_WHEEL if gear == "wheel" else LOCALISED_PINION
-            reasons.append(f"wide sidebands (spread {spread:.3g} >= {SPREAD}) and a cepstral peak at the {gear}'s "
-                           f"period {prominence:.3g} above the mesh rahmonics: a sharp, once-per-turn modulation")
+            reasons.append(
+                f"wide sidebands (spread {spread:.3g} >= {SPREAD}) and a cepstral peak at the {gear}'s "
+                f"period {prominence:.3g} above the mesh rahmonics: a sharp, once-per-turn modulation"
+            )
         else:
             verdict = DISTRIBUTED
             reasons.append(f"narrow sidebands (spread {spread:.3g} < {SPREAD}): a smooth modulation over several teeth")
@@ -299,8 +310,10 @@ def diagnose(
         return Diagnosis(HEALTHY, None, ind, ratios, tuple(reasons))
     rise = ind.mesh_rms / base.mesh_rms
     if rise >= MESH_RISE:
-        reasons.append(f"mesh harmonics at {rise:.3f} times the baseline (>= {MESH_RISE}): "
-                       "a uniform loss of stiffness on all teeth")
+        reasons.append(
+            f"mesh harmonics at {rise:.3f} times the baseline (>= {MESH_RISE}): "
+            "a uniform loss of stiffness on all teeth"
+        )
         return Diagnosis(DISTRIBUTED, None, ind, ratios, tuple(reasons))
     reasons.append(f"mesh harmonics at {rise:.3f} times the baseline (< {MESH_RISE})")
     return Diagnosis(HEALTHY, None, ind, ratios, tuple(reasons))

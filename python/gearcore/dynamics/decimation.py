@@ -68,7 +68,9 @@ class Decimator:
         Names that are picked, not filtered.
     """
 
-    def __init__(self, decimate: int, antialias: bool, first: int, start: int, unfiltered: tuple[str, ...] = ()) -> None:
+    def __init__(
+        self, decimate: int, antialias: bool, first: int, start: int, unfiltered: tuple[str, ...] = ()
+    ) -> None:
         self.decimate = _validate.integer("decimate", decimate, 1)
         filtered = bool(antialias) and self.decimate > 1
         self.taps: Optional[np.ndarray] = antialias_taps(self.decimate) if filtered else None
@@ -119,10 +121,10 @@ class Decimator:
             return x[:0].copy()
         if self.taps is None or name in self.unfiltered:
             centre = offset + self.half
-            return x[centre: centre + (n - 1) * d + 1: d].copy()
+            return x[centre : centre + (n - 1) * d + 1 : d].copy()
         y = np.zeros(n)
         for k, h in enumerate(self.taps):
             # Tap k of every output at once: each output sums its taps in the same order
             # whatever the chunk, hence chunk-independent rounding.
-            y += h * x[offset + k: offset + k + (n - 1) * d + 1: d]
+            y += h * x[offset + k : offset + k + (n - 1) * d + 1 : d]
         return y

@@ -85,8 +85,18 @@ def propagate(
     return _integrate(m, c, k, f, dt, u0, v0, 0.5, 0.25, "exact")
 
 
-def _integrate(m: ArrayLike, c: ArrayLike, k: ArrayLike, f: np.ndarray, dt: float, u0: ArrayLike, v0: ArrayLike,
-               gamma: float, beta: float, method: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _integrate(
+    m: ArrayLike,
+    c: ArrayLike,
+    k: ArrayLike,
+    f: np.ndarray,
+    dt: float,
+    u0: ArrayLike,
+    v0: ArrayLike,
+    gamma: float,
+    beta: float,
+    method: str,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     dt = _validate.positive("dt", dt)
     scalar = np.ndim(m) == 0
     if scalar:
@@ -102,8 +112,20 @@ def _integrate(m: ArrayLike, c: ArrayLike, k: ArrayLike, f: np.ndarray, dt: floa
         _validate.memory(3 * force.size, "this integration")
         # One extra load sample lets the kernel take the step past the last one it records.
         force = np.append(force, force[-1])
-        run = _gearcore.Integrator(stiffness, mass, damping, 0.0, 1.0 / dt, 1, method=method, gamma=gamma, beta=beta,
-                                   force_interval=dt, u=_validate.real("u0", u0), v=_validate.real("v0", v0))
+        run = _gearcore.Integrator(
+            stiffness,
+            mass,
+            damping,
+            0.0,
+            1.0 / dt,
+            1,
+            method=method,
+            gamma=gamma,
+            beta=beta,
+            force_interval=dt,
+            u=_validate.real("u0", u0),
+            v=_validate.real("v0", v0),
+        )
         u, v, a, _ = run.advance(force.size - 1, record_stiffness=False, force=force)
         return u, v, a
     matrices = [_validate.float_array(name, x, 2) for name, x in (("m", m), ("c", c), ("k", k))]
@@ -125,7 +147,21 @@ def _integrate(m: ArrayLike, c: ArrayLike, k: ArrayLike, f: np.ndarray, dt: floa
         initial.append(values.tolist())
     force = np.concatenate([force, force[-1:]])
     m_matrix, c_matrix, k_matrix = matrices
-    run = _gearcore.Integrator(0.0, m_matrix, 0.0, 0.0, 1.0 / dt, 1, c=c_matrix, k=k_matrix, method=method,
-                               gamma=gamma, beta=beta, force_interval=dt, u=initial[0], v=initial[1])
+    run = _gearcore.Integrator(
+        0.0,
+        m_matrix,
+        0.0,
+        0.0,
+        1.0 / dt,
+        1,
+        c=c_matrix,
+        k=k_matrix,
+        method=method,
+        gamma=gamma,
+        beta=beta,
+        force_interval=dt,
+        u=initial[0],
+        v=initial[1],
+    )
     u, v, a, _ = run.advance(force.shape[0] - 1, record_stiffness=False, force=force)
     return u, v, a

@@ -8,7 +8,8 @@ generator's draws continue across calls).
 
 from __future__ import annotations
 
-from typing import Any, Mapping, Optional
+from collections.abc import Mapping
+from typing import Any, Optional
 
 import numpy as np
 
@@ -45,8 +46,10 @@ class MeasurementNoise:
 
     def __init__(self, noise: Mapping[str, float], seed: int) -> None:
         self.std = dict(noise)
-        self._rngs = {name: np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(NOISY.index(name),)))
-                      for name in self.std}
+        self._rngs = {
+            name: np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(NOISY.index(name),)))
+            for name in self.std
+        }
 
     def apply(self, chunk: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         """Add the noise to the chunk's arrays in place; return the chunk."""

@@ -21,8 +21,9 @@ Damping (the elastic mode's ratio zeta at the mean stiffness k_m, equivalent mas
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
-from typing import Callable, Mapping, Optional, Sequence, Union
+from typing import Callable, Optional, Union
 
 import numpy as np
 
@@ -93,17 +94,22 @@ class Case:
         if not isinstance(self.pair, GearPair):
             raise TypeError(f"pair: expected a GearPair, got {type(self.pair).__name__}")
         if not isinstance(self.stiffness, (RectangularStiffness, FourierStiffness, PotentialEnergyStiffness)):
-            raise TypeError("stiffness: expected RectangularStiffness, FourierStiffness or PotentialEnergyStiffness, "
-                            f"got {type(self.stiffness).__name__}")
+            raise TypeError(
+                "stiffness: expected RectangularStiffness, FourierStiffness or PotentialEnergyStiffness, "
+                f"got {type(self.stiffness).__name__}"
+            )
         if isinstance(self.defects, (LocalizedDefect, DistributedDefect) + GEOMETRIC):
-            raise TypeError(f"defects: expected a sequence of defects, got one {type(self.defects).__name__}; "
-                            "write defects=[...]")
+            raise TypeError(
+                f"defects: expected a sequence of defects, got one {type(self.defects).__name__}; write defects=[...]"
+            )
         defects = tuple(self.defects)
         smooth = isinstance(self.stiffness, PotentialEnergyStiffness)
         for d in defects:
             if isinstance(d, GEOMETRIC) and not smooth:
-                raise TypeError(f"defects: a {type(d).__name__} needs stiffness=PotentialEnergyStiffness(...); "
-                                "with this stiffness use LocalizedDefect or DistributedDefect")
+                raise TypeError(
+                    f"defects: a {type(d).__name__} needs stiffness=PotentialEnergyStiffness(...); "
+                    "with this stiffness use LocalizedDefect or DistributedDefect"
+                )
             if not isinstance(d, (LocalizedDefect, DistributedDefect) + GEOMETRIC):
                 raise TypeError(f"defects: expected LocalizedDefect or DistributedDefect items, got {type(d).__name__}")
         object.__setattr__(self, "defects", defects)
@@ -117,8 +123,10 @@ class Case:
         _validate.choice("damping", self.damping, DAMPING_LAWS)
         _validate.choice("model", self.model, MODELS)
         if self.model == "torsional" and isinstance(self.stiffness, FourierStiffness):
-            raise ValueError("stiffness: the torsional model needs RectangularStiffness or PotentialEnergyStiffness "
-                             "(FourierStiffness is elastic only)")
+            raise ValueError(
+                "stiffness: the torsional model needs RectangularStiffness or PotentialEnergyStiffness "
+                "(FourierStiffness is elastic only)"
+            )
 
     @property
     def mesh_frequency(self) -> float:
@@ -226,7 +234,9 @@ class Record:
         duration = _validate.positive("duration", self.duration)
         fs = _validate.positive("fs", self.fs)
         if round(duration * fs) < 1:
-            raise ValueError(f"duration: expected at least one sample (duration * fs >= 1), got {duration} s at {fs} Hz")
+            raise ValueError(
+                f"duration: expected at least one sample (duration * fs >= 1), got {duration} s at {fs} Hz"
+            )
         object.__setattr__(self, "duration", duration)
         object.__setattr__(self, "fs", fs)
         if self.discard is not None:
@@ -243,7 +253,6 @@ class Record:
     def output_rate(self) -> float:
         """fs / decimate, Hz."""
         return self.fs / self.decimate
-
 
 
 def run_parameters(**keywords: object) -> tuple[Case, Solver, Record]:

@@ -92,10 +92,12 @@ def steady_state(case: Optional[Case] = None) -> SteadyState:
     if isinstance(timeline, _gearcore.TabulatedMesh):
         fs = Record().fs
         rate = fs * default_substeps(pair, case.stiffness, fs)
-        q, v, multipliers = _newmark_periodic_state(timeline, pair.equivalent_mass, c_constant, c_proportional, force,
-                                                    rate, 0.5, 0.25)
+        q, v, multipliers = _newmark_periodic_state(
+            timeline, pair.equivalent_mass, c_constant, c_proportional, force, rate, 0.5, 0.25
+        )
         radius = float(np.max(np.abs(multipliers)))
     else:
-        q, v, multipliers, radius = _gearcore.periodic_state(timeline, pair.equivalent_mass, c_constant, c_proportional,
-                                                             force)
+        q, v, multipliers, radius = _gearcore.periodic_state(
+            timeline, pair.equivalent_mass, c_constant, c_proportional, force
+        )
     return SteadyState(q=q, velocity=v, period=period, multipliers=multipliers, spectral_radius=radius)

@@ -8,8 +8,8 @@ from typing import Optional
 
 import numpy as np
 
-from .parameters import Case, Record, Solver
 from ..signal.averaging import WelchSpectrum
+from .parameters import Case, Record, Solver
 
 
 @dataclass(frozen=True)

@@ -35,8 +35,15 @@ _TORQUE_BLOCK = 1 << 16
 
 #: Names and units of the recorded quantities, in the order the files store them.
 UNITS = {
-    "q": "m", "velocity": "m/s", "acceleration": "m/s^2", "stiffness": "N/m", "mesh_force": "N",
-    "theta1": "rad", "theta2": "rad", "omega1": "rad/s", "omega2": "rad/s",
+    "q": "m",
+    "velocity": "m/s",
+    "acceleration": "m/s^2",
+    "stiffness": "N/m",
+    "mesh_force": "N",
+    "theta1": "rad",
+    "theta2": "rad",
+    "omega1": "rad/s",
+    "omega2": "rad/s",
 }
 ELASTIC = ("q", "velocity", "acceleration", "stiffness", "mesh_force")
 TORSIONAL = ELASTIC + ("theta1", "theta2", "omega1", "omega2")
@@ -49,10 +56,19 @@ def default_substeps(pair: GearPair, stiffness: Stiffness, fs: float) -> int:
     return max(1, math.ceil(STEPS_PER_NATURAL_PERIOD * f_max / fs))
 
 
-def _newmark_periodic_state(mesh: "_gearcore.TabulatedMesh", mass: float, c_constant: float, c_proportional: float,
-                            force: float, rate: float, gamma: float, beta: float) -> tuple[float, float, np.ndarray]:
-    """(q, q') at t = 0 and the multipliers of one period (the eigenvalues of Phi) of the periodic response of the smooth-stiffness Newmark run, N being
-    its internal rate (Hz): the one-period map x(P) = Phi x(0) + b of the scheme, from three
+def _newmark_periodic_state(
+    mesh: _gearcore.TabulatedMesh,
+    mass: float,
+    c_constant: float,
+    c_proportional: float,
+    force: float,
+    rate: float,
+    gamma: float,
+    beta: float,
+) -> tuple[float, float, np.ndarray]:
+    """(q, q') at t = 0 and the multipliers of one period (the eigenvalues of Phi) of the
+    periodic response of the smooth-stiffness Newmark run, N being its internal rate (Hz): the
+    one-period map x(P) = Phi x(0) + b of the scheme, from three
     runs over the pattern period P (b from rest under the load, the columns of Phi from unit
     states without it), and its fixed point x* = (I - Phi)^-1 b. The runs take the step P / M,
     M = round(P N), which divides P; where N P is not a whole number of steps the run's own
@@ -63,8 +79,9 @@ def _newmark_periodic_state(mesh: "_gearcore.TabulatedMesh", mass: float, c_cons
     load, none = np.array([force]), np.array([0.0])
 
     def end_state(u: float, v: float, f: np.ndarray) -> np.ndarray:
-        run = _gearcore.Integrator(mesh, mass, c_constant, c_proportional, steps / period, 1, gamma=gamma, beta=beta,
-                                   force=f, u=u, v=v)
+        run = _gearcore.Integrator(
+            mesh, mass, c_constant, c_proportional, steps / period, 1, gamma=gamma, beta=beta, force=f, u=u, v=v
+        )
         run.advance(steps, record=False)
         _, u1, v1 = run.state
         return np.array([u1, v1])
@@ -75,8 +92,9 @@ def _newmark_periodic_state(mesh: "_gearcore.TabulatedMesh", mass: float, c_cons
     # solution may exist there, but no transient decays onto it.
     multipliers = np.linalg.eigvals(phi).astype(complex)
     if c_constant == 0.0 and c_proportional == 0.0 or np.max(np.abs(multipliers)) >= 1.0 - 1e-9:
-        raise _gearcore.SolverError("start: no attracting periodic state (no damping, or a parametric "
-                                    "instability): use start='static'")
+        raise _gearcore.SolverError(
+            "start: no attracting periodic state (no damping, or a parametric instability): use start='static'"
+        )
     q, v = np.linalg.solve(np.eye(2) - phi, b)
     return float(q), float(v), multipliers
 
@@ -99,8 +117,10 @@ class ChunkedRun:
         if solver.threads > 1 and model != "elastic":
             raise ValueError("threads: more than one thread is available for the elastic model only")
         if start == "periodic" and (model != "elastic" or callable(torque) or isinstance(stiffness, FourierStiffness)):
-            raise ValueError("start: 'periodic' needs the elastic model, a RectangularStiffness or "
-                             "PotentialEnergyStiffness and a constant torque")
+            raise ValueError(
+                "start: 'periodic' needs the elastic model, a RectangularStiffness or "
+                "PotentialEnergyStiffness and a constant torque"
+            )
         self.fs = fs = record.fs
         substeps = solver.substeps
         if substeps is None:
@@ -117,7 +137,11 @@ class ChunkedRun:
         if discard is None and start == "periodic":
             discard = 0.0  # no start-up transient to drop
         if discard is None:
-            k_low = stiffness.k_min if smooth else stiffness.k_min * min(np.min(f) for f in tooth_factors(pair, case.defects))
+            k_low = (
+                stiffness.k_min
+                if smooth
+                else stiffness.k_min * min(np.min(f) for f in tooth_factors(pair, case.defects))
+            )
             decay = (self.c_constant + self.c_proportional * k_low) / (2.0 * m_e)
             discard = DISCARDED_TIME_CONSTANTS / decay if decay > 0 else 0.0
         #: Samples (at fs) of the start-up transient, and of the record.
@@ -134,7 +158,8 @@ class ChunkedRun:
                 raise ValueError(
                     f"speed_rpm: at {case.speed_rpm:g} rpm the mesh period {1 / case.mesh_frequency:.3g} s "
                     f"is shorter than the internal step {1 / (fs * self.substeps):.3g} s ({breakpoints:.3g} stiffness "
-                    "breakpoints to land on): lower the speed, or raise fs or substeps")
+                    "breakpoints to land on): lower the speed, or raise fs or substeps"
+                )
         names = ELASTIC if model == "elastic" else TORSIONAL
         for name in record.noise or {}:
             if name not in names:
@@ -143,8 +168,12 @@ class ChunkedRun:
         #: time, the filter (only where decimating) and the noise's seed (drawn if not given).
         self.case = case
         self.solver = replace(solver, substeps=self.substeps)
-        self.record = replace(record, discard=self.n_discard / fs, antialias=record.antialias and record.decimate > 1,
-                              seed=resolve_seed(record.seed) if record.noise else record.seed)
+        self.record = replace(
+            record,
+            discard=self.n_discard / fs,
+            antialias=record.antialias and record.decimate > 1,
+            seed=resolve_seed(record.seed) if record.noise else record.seed,
+        )
         self.r1, self.r2 = pair.base_radius1, pair.base_radius2
         if callable(torque):
             self._constant_load: Optional[np.ndarray] = None
@@ -162,12 +191,19 @@ class ChunkedRun:
         if start == "periodic":
             force = float(first[0]) / self.r1
             if isinstance(self.timeline, _gearcore.TabulatedMesh):
-                u0, v0, _ = _newmark_periodic_state(self.timeline, m_e, self.c_constant, self.c_proportional, force,
-                                                 fs * self.substeps, self.gamma, self.beta)
+                u0, v0, _ = _newmark_periodic_state(
+                    self.timeline,
+                    m_e,
+                    self.c_constant,
+                    self.c_proportional,
+                    force,
+                    fs * self.substeps,
+                    self.gamma,
+                    self.beta,
+                )
             else:
                 assert isinstance(self.timeline, _gearcore.RectangularMesh)  # Fourier refused above
-                u0, v0, _, _ = _gearcore.periodic_state(self.timeline, m_e, self.c_constant, self.c_proportional,
-                                                         force)
+                u0, v0, _, _ = _gearcore.periodic_state(self.timeline, m_e, self.c_constant, self.c_proportional, force)
             self._integrator = self._new_integrator(u0, v0)
         elif model == "elastic":
             self._integrator = self._new_integrator(q0, 0.0)
@@ -190,13 +226,29 @@ class ChunkedRun:
             # More than one thread runs overlapped blocks: equal to one thread to 1e-12 only,
             # so the chunking then changes the last digits too. Piecewise-constant stiffness only.
             threads = self.threads if isinstance(self.timeline, _gearcore.RectangularMesh) else 1
-            return _gearcore.Integrator(self.timeline, self.pair.equivalent_mass, self.c_constant, self.c_proportional,
-                                        self.fs, self.substeps, threads=threads, **common)
+            return _gearcore.Integrator(
+                self.timeline,
+                self.pair.equivalent_mass,
+                self.c_constant,
+                self.c_proportional,
+                self.fs,
+                self.substeps,
+                threads=threads,
+                **common,
+            )
         j1, j2 = self.pair.inertia1, self.pair.inertia2
         if self._constant_load is not None:
             common["force"] = self._torsional_loads(self._constant_load)[0]
-        return _gearcore.Integrator(self.timeline, np.diag([j1, j2]), self.c_constant, self.c_proportional, self.fs,
-                                    self.substeps, mesh_direction=[self.r1, self.r2], **common)
+        return _gearcore.Integrator(
+            self.timeline,
+            np.diag([j1, j2]),
+            self.c_constant,
+            self.c_proportional,
+            self.fs,
+            self.substeps,
+            mesh_direction=[self.r1, self.r2],
+            **common,
+        )
 
     def _torsional_loads(self, torques: np.ndarray) -> np.ndarray:
         """Rows (T1, T2 = T1 r2 / r1) of the torsional model's load."""
@@ -217,8 +269,9 @@ class ChunkedRun:
         first = max(self.sample - 1, 0)
         return self._torque_window(first, self.sample + n + 1), 1.0 / self.fs, first
 
-    def advance(self, n: int, record: bool = True,
-                into: Optional[dict[str, np.ndarray]] = None) -> Optional[dict[str, np.ndarray]]:
+    def advance(
+        self, n: int, record: bool = True, into: Optional[dict[str, np.ndarray]] = None
+    ) -> Optional[dict[str, np.ndarray]]:
         """Integrate over the next ``n`` sample intervals; return the quantities at the samples
         ``sample .. sample + n - 1`` (the state at the start of each interval), or None when
         ``record`` is false. ``into`` holds an array of ``n`` values for each of :attr:`names`
@@ -239,8 +292,9 @@ class ChunkedRun:
                 derived = "t" in out
                 if derived:
                     kernel_out += [out["t"], out["mesh_force"]]
-            self._integrator.advance(n, out=kernel_out, record=record, force=torques / self.r1 if sampled else None,
-                                     force_first=force_first)
+            self._integrator.advance(
+                n, out=kernel_out, record=record, force=torques / self.r1 if sampled else None, force_first=force_first
+            )
         else:
             loads = self._torsional_loads(torques) if sampled else None
             arrays = self._integrator.advance(n, record=record, force=loads, force_first=force_first)
@@ -253,8 +307,12 @@ class ChunkedRun:
                     np.multiply(columns[:, 0], self.r1, out=out[name])
                     out[name] += columns[:, 1] * self.r2
                 np.copyto(out["stiffness"], k)
-                for name, states, column in (("theta1", angles, 0), ("theta2", angles, 1),
-                                             ("omega1", rates, 0), ("omega2", rates, 1)):
+                for name, states, column in (
+                    ("theta1", angles, 0),
+                    ("theta2", angles, 1),
+                    ("omega1", rates, 0),
+                    ("omega2", rates, 1),
+                ):
                     np.copyto(out[name], states[:, column])
         self.sample += n
         if out is None or derived:

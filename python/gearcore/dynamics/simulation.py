@@ -19,7 +19,8 @@ stops the run and a progress bar moves; the chunking does not change a bit of th
 from __future__ import annotations
 
 import os
-from typing import Any, Mapping, Optional, Sequence, Union, overload
+from collections.abc import Mapping, Sequence
+from typing import Any, Optional, Union, overload
 
 from ..io.hdf5 import StoredRun, write_run
 from ..model import Defect, Stiffness
@@ -124,11 +125,20 @@ def simulate(  # type: ignore[misc]
     >>> slow.fs, slow.q.size
     (2000.0, 200)
     """
-    case = Case(pair=pair, stiffness=stiffness, defects=defects, speed_rpm=speed_rpm, torque=torque,
-                damping_ratio=damping_ratio, damping=damping, model=model)
+    case = Case(
+        pair=pair,
+        stiffness=stiffness,
+        defects=defects,
+        speed_rpm=speed_rpm,
+        torque=torque,
+        damping_ratio=damping_ratio,
+        damping=damping,
+        model=model,
+    )
     solver = Solver(method=method, substeps=substeps, gamma=gamma, beta=beta, threads=threads, start=start)
-    record = Record(duration=duration, fs=fs, discard=discard, decimate=decimate, antialias=antialias, noise=noise,
-                    seed=seed)
+    record = Record(
+        duration=duration, fs=fs, discard=discard, decimate=decimate, antialias=antialias, noise=noise, seed=seed
+    )
     stream = Stream(ChunkedRun(case, solver, record))
     if out is None:
         return run_in_memory(stream, spectrum, progress)

@@ -9,18 +9,19 @@ measurement noise is added (:mod:`gearcore.dynamics.noise`). The memory used is 
 
 from __future__ import annotations
 
-from typing import Any, Iterator, Mapping, Optional
+from collections.abc import Iterator, Mapping
+from typing import Any, Optional
 
 import numpy as np
 
 from .. import _gearcore, _validate
 from .._progress import progress_bar
+from ..signal.averaging import Welch, WelchAccumulator, WelchSpectrum
 from .decimation import HALF_WIDTH_PERIODS, Decimator
 from .noise import MeasurementNoise
 from .parameters import Case, Record, Solver, run_parameters
 from .result import SimulationResult
 from .run import ChunkedRun, ChunkSizer
-from ..signal.averaging import Welch, WelchAccumulator, WelchSpectrum
 
 
 class Stream:
@@ -29,7 +30,12 @@ class Stream:
     def __init__(self, run: ChunkedRun, chunk_samples: Optional[int] = None) -> None:
         self.run = run
         record = run.record
-        self.decimate, self.antialias, self.noise, self.seed = record.decimate, record.antialias, record.noise, record.seed
+        self.decimate, self.antialias, self.noise, self.seed = (
+            record.decimate,
+            record.antialias,
+            record.noise,
+            record.seed,
+        )
         self.chunk_samples = None if chunk_samples is None else _validate.integer("chunk_samples", chunk_samples, 1)
         self.fs = record.output_rate
         #: Output samples: the full-rate record's samples at multiples of decimate.
@@ -62,8 +68,9 @@ class Stream:
     def names(self) -> tuple[str, ...]:
         return self.run.names
 
-    def chunks(self, progress: bool = False,
-               record: Optional[Mapping[str, np.ndarray]] = None) -> Iterator[dict[str, np.ndarray]]:
+    def chunks(
+        self, progress: bool = False, record: Optional[Mapping[str, np.ndarray]] = None
+    ) -> Iterator[dict[str, np.ndarray]]:
         """Run, yielding the output quantities (and "t", s) chunk by chunk. Given ``record``
         (an array of :attr:`n_samples` for each quantity and "t") and no decimation, each chunk
         is written into its rows of it, and the chunks yielded are those rows."""
@@ -109,8 +116,14 @@ class Stream:
         """The arrays of a chunk or a record with the run's parameters."""
         run = self.run
         return SimulationResult(
-            **{name: arrays[name] for name in ("t",) + run.names}, fs=self.fs, static_deflection=run.static_deflection,
-            case=run.case, solver=run.solver, record=run.record, spectrum=spectrum)
+            **{name: arrays[name] for name in ("t",) + run.names},
+            fs=self.fs,
+            static_deflection=run.static_deflection,
+            case=run.case,
+            solver=run.solver,
+            record=run.record,
+            spectrum=spectrum,
+        )
 
 
 def simulate_chunks(
@@ -173,8 +186,9 @@ def simulate_chunks(
         if not (case is None and solver is None and record is None):
             raise TypeError(f"{next(iter(keywords))}: give either case, solver and record, or simulate's keywords")
         case, solver, record = run_parameters(**keywords)
-    run = ChunkedRun(Case() if case is None else case, Solver() if solver is None else solver,
-                     Record() if record is None else record)
+    run = ChunkedRun(
+        Case() if case is None else case, Solver() if solver is None else solver, Record() if record is None else record
+    )
     return _results(Stream(run, chunk_samples), progress)
 
 
@@ -188,9 +202,11 @@ def run_in_memory(stream: Stream, spectrum: Optional[Welch], progress: bool) -> 
     """The whole record as one result, refusing one that does not fit in memory."""
     n = stream.n_samples
     names = stream.names + ("t",)
-    _validate.memory(len(names) * n, "this simulation",
-                     "pass out='run.h5' to stream it to a file (or use simulate_chunks), raise decimate, "
-                     "or shorten duration")
+    _validate.memory(
+        len(names) * n,
+        "this simulation",
+        "pass out='run.h5' to stream it to a file (or use simulate_chunks), raise decimate, or shorten duration",
+    )
     # Memory of the extension's own for large records: kept when a record is freed, so that the
     # next run of the size writes memory already faulted in.
     arrays = {name: _gearcore.empty(n) for name in names}
@@ -199,7 +215,7 @@ def run_in_memory(stream: Stream, spectrum: Optional[Welch], progress: bool) -> 
     for chunk in stream.chunks(progress, record=arrays):
         m = chunk["t"].size
         for name in names:
-            rows = arrays[name][filled:filled + m]
+            rows = arrays[name][filled : filled + m]
             if not np.may_share_memory(chunk[name], rows):  # else written in place (no decimation)
                 rows[...] = chunk[name]
         if accumulator is not None:
@@ -215,5 +231,7 @@ def accumulator_for(stream: Stream, spectrum: Optional[Welch]) -> Optional[Welch
     if not isinstance(spectrum, Welch):
         raise TypeError(f"spectrum: expected a gearcore.Welch, got {type(spectrum).__name__}")
     if spectrum.signal not in stream.names:
-        raise ValueError(f"spectrum: signal {spectrum.signal!r} is not recorded; expected one of {', '.join(stream.names)}")
+        raise ValueError(
+            f"spectrum: signal {spectrum.signal!r} is not recorded; expected one of {', '.join(stream.names)}"
+        )
     return WelchAccumulator(stream.fs, spectrum)

@@ -5,8 +5,9 @@ A case is a mapping of :func:`gearcore.simulate` arguments (``speed_rpm``, ``tor
 ``tooth``, ``gear`` ("pinion" or "wheel") and ``defect`` ("localized", the default, a
 ``DistributedDefect`` on all teeth for "distributed", or ``DistributedDefect.half_sine`` from
 ``tooth`` for "half_sine"); severity 0 means healthy. ``label`` names the case (default: its
-defect). Each case gives the condition indicators (:mod:`gearcore.diagnosis.condition_indicators`) of its record, and optionally time
-histories (``signals``) and a Welch spectrum.
+defect). Each case gives the condition indicators of its record
+(:mod:`gearcore.diagnosis.condition_indicators`), and optionally time histories (``signals``)
+and a Welch spectrum.
 
 Local runs use threads: the kernels release the GIL and hold it for none of the integration,
 so threads run cases in parallel without the start-up, import and pickling cost of processes
@@ -24,25 +25,28 @@ import math
 import os
 import time
 import traceback
+from collections.abc import Iterable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass
-from typing import Any, Iterable, Mapping, Optional, Sequence
+from typing import Any, Optional
 
 import numpy as np
 
-from ..io.serialization import to_json
 from .. import _validate
 from .._progress import progress_bar
-from ..model.defects import DistributedDefect, LocalizedDefect
 from ..diagnosis.condition_indicators import record_indicators
+from ..io.serialization import to_json
+from ..io.sweep_store import SweepStore, case_id
+from ..model.defects import DistributedDefect, LocalizedDefect
+from ..signal.averaging import Welch
 from .parameters import Case, Record, Solver
 from .simulation import simulate
-from ..io.sweep_store import SweepStore, case_id
-from ..signal.averaging import Welch
 
 #: simulate() arguments a case may set: the fields of the run's parameter values but threads
 #: (a sweep spreads its cases over the cores instead).
-SIMULATE_KEYS = tuple(f.name for kind in (Case, Solver, Record) for f in dataclasses.fields(kind) if f.name != "threads")
+SIMULATE_KEYS = tuple(
+    f.name for kind in (Case, Solver, Record) for f in dataclasses.fields(kind) if f.name != "threads"
+)
 #: Shortcuts for one defect.
 DEFECT_KEYS = ("severity", "tooth", "gear", "defect")
 
@@ -52,8 +56,12 @@ def grid(**axes: Iterable[Any]) -> list[dict[str, Any]]:
 
     Examples
     --------
-    >>> grid(speed_rpm=[500, 600], severity=[0.0, 0.3])
-    [{'speed_rpm': 500, 'severity': 0.0}, {'speed_rpm': 500, 'severity': 0.3}, {'speed_rpm': 600, 'severity': 0.0}, {'speed_rpm': 600, 'severity': 0.3}]
+    >>> for case in grid(speed_rpm=[500, 600], severity=[0.0, 0.3]):
+    ...     print(case)
+    {'speed_rpm': 500, 'severity': 0.0}
+    {'speed_rpm': 500, 'severity': 0.3}
+    {'speed_rpm': 600, 'severity': 0.0}
+    {'speed_rpm': 600, 'severity': 0.3}
     """
     values = []
     for name, axis in axes.items():
@@ -76,7 +84,8 @@ def case_label(case: Mapping[str, Any]) -> str:
         return "healthy"
     gear, tooth, kind = case.get("gear", "pinion"), case.get("tooth", 0), case.get("defect", "localized")
     return {"localized": f"localized {gear} tooth {tooth}", "distributed": f"distributed {gear}"}.get(
-        kind, f"{kind} {gear} from tooth {tooth}")
+        kind, f"{kind} {gear} from tooth {tooth}"
+    )
 
 
 def case_arguments(case: Mapping[str, Any]) -> dict[str, Any]:
@@ -108,18 +117,23 @@ def run_case(case: Mapping[str, Any], signals: Sequence[str], spectrum: Optional
         kwargs = case_arguments(case["parameters"])
         kwargs.pop("seed", None)  # the case's seed, given or derived, is case["seed"]
         result = simulate(**kwargs, seed=case["seed"], spectrum=spectrum)
-        outcome: dict[str, Any] = {"indicators": record_indicators(result),
-                                   "signals": {name: getattr(result, name) for name in signals}}
+        outcome: dict[str, Any] = {
+            "indicators": record_indicators(result),
+            "signals": {name: getattr(result, name) for name in signals},
+        }
         s = result.spectrum
-        outcome["spectrum"] = None if s is None else {"f": s.f, "pxx": s.pxx, "quefrency": s.quefrency,
-                                                      "cepstrum": s.cepstrum}
+        outcome["spectrum"] = (
+            None if s is None else {"f": s.f, "pxx": s.pxx, "quefrency": s.quefrency, "cepstrum": s.cepstrum}
+        )
     except Exception as exc:  # a failing case is reported, the others go on
         outcome = {"error": f"{type(exc).__name__}: {exc}", "traceback": traceback.format_exc()}
     outcome["seconds"] = time.perf_counter() - start
     return outcome
 
 
-def run_batch(cases: Sequence[Mapping[str, Any]], signals: Sequence[str], spectrum: Optional[Welch]) -> list[dict[str, Any]]:
+def run_batch(
+    cases: Sequence[Mapping[str, Any]], signals: Sequence[str], spectrum: Optional[Welch]
+) -> list[dict[str, Any]]:
     """Outcomes of several cases, run in turn (one Dask task)."""
     return [run_case(case, signals, spectrum) for case in cases]
 
@@ -148,8 +162,11 @@ class SweepResult:
     @property
     def failures(self) -> list[dict[str, Any]]:
         """The failed cases: their parameters, label and error message."""
-        return [dict(case, error=self.outcomes[case["id"]]["error"]) for case in self.cases
-                if "error" in self.outcomes[case["id"]]]
+        return [
+            dict(case, error=self.outcomes[case["id"]]["error"])
+            for case in self.cases
+            if "error" in self.outcomes[case["id"]]
+        ]
 
     def table(self) -> np.ndarray:
         """A tidy table, one row per case: index, id, label, status, error, each parameter
@@ -174,15 +191,17 @@ class SweepResult:
         }
         for name in parameter_names:
             values = [c["parameters"].get(name) for c in self.cases]
-            numeric = all(v is None or (isinstance(v, (int, float, np.number)) and not isinstance(v, bool))
-                          for v in values)
+            numeric = all(
+                v is None or (isinstance(v, (int, float, np.number)) and not isinstance(v, bool)) for v in values
+            )
             if numeric:
                 columns[name] = np.array([np.nan if v is None else float(v) for v in values])
             else:
                 columns[name] = np.array([v if isinstance(v, str) else to_json(v) for v in values])
         for name in indicator_names:
-            columns[name] = np.array([self.outcomes[c["id"]].get("indicators", {}).get(name, np.nan)
-                                      for c in self.cases], dtype=float)
+            columns[name] = np.array(
+                [self.outcomes[c["id"]].get("indicators", {}).get(name, np.nan) for c in self.cases], dtype=float
+            )
         table = np.empty(len(self.cases), dtype=[(name, col.dtype) for name, col in columns.items()])
         for name, col in columns.items():
             table[name] = col
@@ -201,7 +220,7 @@ def sweep(
     cases: Sequence[Mapping[str, Any]],
     workers: Optional[int] = None,
     client: Any = None,
-    out: "Optional[str | os.PathLike[str]]" = None,
+    out: Optional[str | os.PathLike[str]] = None,
     *,
     seed: int = 0,
     signals: Sequence[str] = (),
@@ -253,8 +272,11 @@ def sweep(
     seed = _validate.integer("seed", seed, 0)
     signals = tuple(signals)
     for name in signals:
-        _validate.choice("signals", name, ("t", "q", "velocity", "acceleration", "stiffness", "mesh_force",
-                                           "theta1", "theta2", "omega1", "omega2"))
+        _validate.choice(
+            "signals",
+            name,
+            ("t", "q", "velocity", "acceleration", "stiffness", "mesh_force", "theta1", "theta2", "omega1", "omega2"),
+        )
     if spectrum is not None and not isinstance(spectrum, Welch):
         raise TypeError(f"spectrum: expected a gearcore.Welch, got {type(spectrum).__name__}")
     if client is not None and workers is not None:
@@ -291,8 +313,13 @@ def sweep(
             _run_threads(n_workers, pending, signals, spectrum, record)
     finally:
         bar.close()
-    return SweepResult(cases=prepared, outcomes=outcomes, computed=len(pending), reused=reused,
-                       out=None if out is None else os.fspath(out))
+    return SweepResult(
+        cases=prepared,
+        outcomes=outcomes,
+        computed=len(pending),
+        reused=reused,
+        out=None if out is None else os.fspath(out),
+    )
 
 
 def _prepare(cases: Sequence[Mapping[str, Any]], seed: int) -> list[dict[str, Any]]:
@@ -306,8 +333,10 @@ def _prepare(cases: Sequence[Mapping[str, Any]], seed: int) -> list[dict[str, An
             raise TypeError(f"cases[{index}]: expected a mapping of parameters, got {type(case).__name__}")
         unknown = sorted(set(case) - allowed)
         if unknown:
-            raise ValueError(f"cases[{index}]: unknown parameter(s) {', '.join(unknown)}; "
-                             f"expected names among {', '.join(sorted(allowed))}")
+            raise ValueError(
+                f"cases[{index}]: unknown parameter(s) {', '.join(unknown)}; "
+                f"expected names among {', '.join(sorted(allowed))}"
+            )
         parameters = dict(case)
         cid = case_id(parameters)
         if cid in seen:
@@ -339,8 +368,9 @@ def _run_threads(n_workers: int, pending: list, signals: tuple, spectrum: Option
         executor.shutdown(wait=False, cancel_futures=True)
 
 
-def _run_dask(client: Any, pending: list, signals: tuple, spectrum: Optional[Welch], batch_size: Optional[int],
-              record: Any) -> None:
+def _run_dask(
+    client: Any, pending: list, signals: tuple, spectrum: Optional[Welch], batch_size: Optional[int], record: Any
+) -> None:
     from distributed import as_completed
 
     if not pending:
@@ -349,7 +379,7 @@ def _run_dask(client: Any, pending: list, signals: tuple, spectrum: Optional[Wel
         threads = max(1, sum(client.nthreads().values()))
         batch_size = max(1, math.ceil(len(pending) / (4 * threads)))
     batch_size = _validate.integer("batch_size", batch_size, 1)
-    batches = [pending[i:i + batch_size] for i in range(0, len(pending), batch_size)]
+    batches = [pending[i : i + batch_size] for i in range(0, len(pending), batch_size)]
     futures = {client.submit(run_batch, batch, signals, spectrum, pure=False): batch for batch in batches}
     try:
         for future in as_completed(list(futures)):
@@ -357,8 +387,9 @@ def _run_dask(client: Any, pending: list, signals: tuple, spectrum: Optional[Wel
             try:
                 results = future.result()
             except Exception as exc:  # a lost worker or an unpicklable case: the batch's cases fail
-                results = [{"error": f"{type(exc).__name__}: {exc}", "traceback": traceback.format_exc(),
-                            "seconds": 0.0}] * len(batch)
+                results = [
+                    {"error": f"{type(exc).__name__}: {exc}", "traceback": traceback.format_exc(), "seconds": 0.0}
+                ] * len(batch)
             for case, outcome in zip(batch, results):
                 record(case, outcome)
     finally:

@@ -24,12 +24,11 @@ import os
 from dataclasses import dataclass
 from typing import Any, Optional, Union
 
-
-from .serialization import rebuild, to_json
-from ..dynamics.run import UNITS
 from .._progress import interrupt_deferred
 from ..dynamics.result import SimulationResult
+from ..dynamics.run import UNITS
 from ..signal.averaging import Welch, WelchAccumulator, WelchSpectrum
+from .serialization import rebuild, to_json
 
 PathLike = Union[str, "os.PathLike[str]"]
 #: Rows per HDF5 chunk: 256 kB per dataset, large enough for fast appends.
@@ -80,10 +79,19 @@ def write_run(path: PathLike, stream: Any, accumulator: Optional[WelchAccumulato
     with h5py.File(path, "w") as f:
         # The parameters as JSON (read back by read_run), and the numbers a reader of the
         # file needs most as plain attributes.
-        attrs = dict(format="gearcore-run", gearcore_version=__version__, case=to_json(run.case),
-                     solver=to_json(run.solver), record=to_json(run.record), fs=stream.fs,
-                     static_deflection=run.static_deflection, mesh_frequency=run.case.mesh_frequency,
-                     model=run.case.model, n_samples=0, complete=False)
+        attrs = dict(
+            format="gearcore-run",
+            gearcore_version=__version__,
+            case=to_json(run.case),
+            solver=to_json(run.solver),
+            record=to_json(run.record),
+            fs=stream.fs,
+            static_deflection=run.static_deflection,
+            mesh_frequency=run.case.mesh_frequency,
+            model=run.case.model,
+            n_samples=0,
+            complete=False,
+        )
         f.attrs.update(attrs)
         rows = max(1, min(H5_CHUNK_ROWS, stream.n_samples))
         for name in names:
@@ -162,8 +170,20 @@ def read_run(path: PathLike) -> SimulationResult:
             g = f["spectrum"]
             settings = rebuild(json.loads(g.attrs["settings"]))
             assert isinstance(settings, Welch)
-            spectrum = WelchSpectrum(f=g["f"][:], pxx=g["pxx"][:], quefrency=g["quefrency"][:],
-                                     cepstrum=g["cepstrum"][:], segments=int(g.attrs["segments"]), settings=settings)
+            spectrum = WelchSpectrum(
+                f=g["f"][:],
+                pxx=g["pxx"][:],
+                quefrency=g["quefrency"][:],
+                cepstrum=g["cepstrum"][:],
+                segments=int(g.attrs["segments"]),
+                settings=settings,
+            )
         return SimulationResult(
-            **arrays, fs=float(f.attrs["fs"]), static_deflection=float(f.attrs["static_deflection"]), case=case,
-            solver=solver, record=record, spectrum=spectrum)
+            **arrays,
+            fs=float(f.attrs["fs"]),
+            static_deflection=float(f.attrs["static_deflection"]),
+            case=case,
+            solver=solver,
+            record=record,
+            spectrum=spectrum,
+        )

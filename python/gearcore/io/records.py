@@ -56,8 +56,13 @@ def save_npz(path: Union[str, Path], result: SimulationResult) -> Path:
     path = Path(path)
     contents: dict[str, Any] = {k: getattr(result, k) for k in ("t",) + QUANTITIES}
     contents.update({name: np.array(to_json(getattr(result, name))) for name in ("case", "solver", "record")})
-    contents.update(fs=result.fs, speed_rpm=result.case.speed_rpm, z1=result.case.pair.z1, z2=result.case.pair.z2,
-                    static_deflection=result.static_deflection)
+    contents.update(
+        fs=result.fs,
+        speed_rpm=result.case.speed_rpm,
+        z1=result.case.pair.z1,
+        z2=result.case.pair.z2,
+        static_deflection=result.static_deflection,
+    )
     np.savez_compressed(path, **contents)
     return path
 
@@ -78,7 +83,12 @@ def save_wav(path: Union[str, Path], x: np.ndarray, fs: float) -> Path:
 
 def _read_wav(path: Path) -> Recording:
     with wave.open(str(path), "rb") as f:
-        width, channels, rate, frames = f.getsampwidth(), f.getnchannels(), f.getframerate(), f.readframes(f.getnframes())
+        width, channels, rate, frames = (
+            f.getsampwidth(),
+            f.getnchannels(),
+            f.getframerate(),
+            f.readframes(f.getnframes()),
+        )
     if width not in (1, 2, 4):
         raise ValueError(f"{path}: expected 8, 16 or 32-bit PCM, got {8 * width}-bit samples")
     dtype: Any = {1: np.uint8, 2: "<i2", 4: "<i4"}[width]
@@ -124,8 +134,9 @@ def _read_csv(path: Path, column: Optional[str]) -> Recording:
     return Recording(x=data[:, index], fs=None, name=names[index])
 
 
-def read_record(path: Union[str, Path], *, fs: Optional[float] = None, column: Optional[str] = None,
-                key: Optional[str] = None) -> Recording:
+def read_record(
+    path: Union[str, Path], *, fs: Optional[float] = None, column: Optional[str] = None, key: Optional[str] = None
+) -> Recording:
     """Read one signal from a .npz, .wav or .csv(.gz) file.
 
     Parameters

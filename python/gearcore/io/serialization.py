@@ -23,8 +23,11 @@ from ..signal.averaging import Welch
 
 #: The types a parameter may be: every class of gearcore.model, the Welch settings and a
 #: run's parameter values.
-_TYPES = {cls.__name__: cls for cls in [getattr(model, name) for name in model.__all__] + [Welch, Case, Solver, Record]
-          if isinstance(cls, type)}
+_TYPES = {
+    cls.__name__: cls
+    for cls in [getattr(model, name) for name in model.__all__] + [Welch, Case, Solver, Record]
+    if isinstance(cls, type)
+}
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,8 @@ import hashlib
 import json
 import os
 import tempfile
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
@@ -54,7 +55,7 @@ def _atomic_write(path: str, write: Any) -> None:
 class SweepStore:
     """The directory of a sweep (created if needed), used by one sweep at a time."""
 
-    def __init__(self, out: "str | os.PathLike[str]") -> None:
+    def __init__(self, out: str | os.PathLike[str]) -> None:
         self.root = os.fspath(out)
         self.cases_dir = os.path.join(self.root, "cases")
         os.makedirs(self.cases_dir, exist_ok=True)
@@ -75,11 +76,25 @@ class SweepStore:
             if previous.get("format") != FORMAT:
                 raise ValueError(f"out: {self.root!r} holds something other than a gearcore sweep")
             if previous.get("settings") != settings_json:
-                raise ValueError(f"out: {self.root!r} holds a sweep with other settings "
-                                 f"({previous.get('settings')}); use another directory")
-        manifest = {"format": FORMAT, "gearcore_version": __version__, "settings": settings_json,
-                    "cases": [{"id": c["id"], "index": c["index"], "parameters": plain(c["parameters"]),
-                               "label": c["label"], "seed": c["seed"]} for c in cases]}
+                raise ValueError(
+                    f"out: {self.root!r} holds a sweep with other settings "
+                    f"({previous.get('settings')}); use another directory"
+                )
+        manifest = {
+            "format": FORMAT,
+            "gearcore_version": __version__,
+            "settings": settings_json,
+            "cases": [
+                {
+                    "id": c["id"],
+                    "index": c["index"],
+                    "parameters": plain(c["parameters"]),
+                    "label": c["label"],
+                    "seed": c["seed"],
+                }
+                for c in cases
+            ],
+        }
         text = json.dumps(manifest, indent=1).encode()
         _atomic_write(path, lambda f: f.write(text))
 
@@ -97,17 +112,29 @@ class SweepStore:
         arrays.update({f"signal/{k}": v for k, v in outcome.get("signals", {}).items()})
         for k, v in (outcome.get("spectrum") or {}).items():
             arrays[f"spectrum/{k}"] = v
-        arrays.update(parameters=np.array(to_json(case["parameters"])), label=np.array(case["label"]),
-                      seed=np.int64(case["seed"]), gearcore_version=np.array(__version__),
-                      seconds=np.float64(outcome["seconds"]))
+        arrays.update(
+            parameters=np.array(to_json(case["parameters"])),
+            label=np.array(case["label"]),
+            seed=np.int64(case["seed"]),
+            gearcore_version=np.array(__version__),
+            seconds=np.float64(outcome["seconds"]),
+        )
         _atomic_write(self._case_path(case["id"]), lambda f: np.savez(f, **arrays))
         error = os.path.join(self.cases_dir, f"{case['id']}.error.json")
         if os.path.exists(error):
             os.unlink(error)
 
     def save_failure(self, case: Mapping[str, Any], outcome: Mapping[str, Any]) -> None:
-        text = json.dumps({"id": case["id"], "parameters": plain(case["parameters"]), "label": case["label"],
-                           "error": outcome["error"], "traceback": outcome["traceback"]}, indent=1).encode()
+        text = json.dumps(
+            {
+                "id": case["id"],
+                "parameters": plain(case["parameters"]),
+                "label": case["label"],
+                "error": outcome["error"],
+                "traceback": outcome["traceback"],
+            },
+            indent=1,
+        ).encode()
         _atomic_write(os.path.join(self.cases_dir, f"{case['id']}.error.json"), lambda f: f.write(text))
 
     def load(self, cid: str) -> dict[str, Any]:
@@ -123,4 +150,3 @@ class SweepStore:
             if not outcome["spectrum"]:
                 outcome["spectrum"] = None
         return outcome
-

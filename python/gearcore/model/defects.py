@@ -8,8 +8,9 @@ of the two teeth's factors, and several defects on one tooth multiply.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Iterable, Optional, Sequence, Union
+from typing import Optional, Union
 
 import numpy as np
 
@@ -83,7 +84,9 @@ class DistributedDefect:
         severities = np.atleast_1d(_validate.float_array("severity", self.severity, (0, 1)))
         for s in severities:
             _severity("severity", float(s))
-        object.__setattr__(self, "severity", float(severities[0]) if np.ndim(self.severity) == 0 else tuple(map(float, severities)))
+        object.__setattr__(
+            self, "severity", float(severities[0]) if np.ndim(self.severity) == 0 else tuple(map(float, severities))
+        )
         if self.teeth is not None:
             teeth = tuple(_validate.integer("teeth", t, 0) for t in self.teeth)
             if not teeth:
@@ -93,7 +96,9 @@ class DistributedDefect:
             object.__setattr__(self, "teeth", teeth)
 
     @classmethod
-    def half_sine(cls, gear: str = "pinion", first_tooth: int = 0, count: int = 5, peak: float = 0.1) -> "DistributedDefect":
+    def half_sine(
+        cls, gear: str = "pinion", first_tooth: int = 0, count: int = 5, peak: float = 0.1
+    ) -> DistributedDefect:
         """A spall spreading over ``count`` adjacent teeth from ``first_tooth``, with severity
         ``peak sin(pi (i + 1) / (count + 1))`` on the i-th of them."""
         _validate.integer("first_tooth", first_tooth, 0)
@@ -140,6 +145,8 @@ def tooth_factors(pair: GearPair, defects: Iterable[Defect]) -> tuple[np.ndarray
     factors = {"pinion": np.ones(pair.z1), "wheel": np.ones(pair.z2)}
     for defect in defects:
         if not isinstance(defect, (LocalizedDefect, DistributedDefect)):
-            raise TypeError(f"defects: expected LocalizedDefect or DistributedDefect items, got {type(defect).__name__}")
+            raise TypeError(
+                f"defects: expected LocalizedDefect or DistributedDefect items, got {type(defect).__name__}"
+            )
         factors[defect.gear] = factors[defect.gear] * defect.factors(pair)
     return factors["pinion"], factors["wheel"]

@@ -16,8 +16,9 @@ the form ``simulate(torque=...)`` accepts.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -52,18 +53,28 @@ class PumpTorque:
 
     def __post_init__(self) -> None:
         mean = _validate.positive("mean", self.mean)
-        amplitudes = tuple(float(a) for a in np.atleast_1d(_validate.float_array("amplitudes", self.amplitudes, (0, 1))))
+        amplitudes = tuple(
+            float(a) for a in np.atleast_1d(_validate.float_array("amplitudes", self.amplitudes, (0, 1)))
+        )
         if any(a < 0.0 for a in amplitudes):
             raise ValueError(f"amplitudes: expected non-negative relative amplitudes, got {amplitudes}")
         if sum(amplitudes) >= 1.0:
-            raise ValueError(f"amplitudes: expected a sum below 1 (the torque must stay positive), got {sum(amplitudes)}")
+            raise ValueError(
+                f"amplitudes: expected a sum below 1 (the torque must stay positive), got {sum(amplitudes)}"
+            )
         object.__setattr__(self, "mean", mean)
         object.__setattr__(self, "amplitudes", amplitudes)
         object.__setattr__(self, "frequency", _validate.positive("frequency", self.frequency))
 
     @classmethod
-    def for_pair(cls, pair: GearPair, speed_rpm: float, mean: float = 20.0,
-                 amplitudes: Sequence[float] = (0.1,), cylinders: int = 6) -> "PumpTorque":
+    def for_pair(
+        cls,
+        pair: GearPair,
+        speed_rpm: float,
+        mean: float = 20.0,
+        amplitudes: Sequence[float] = (0.1,),
+        cylinders: int = 6,
+    ) -> PumpTorque:
         """The pump on the wheel shaft of ``pair``: f_i = ``cylinders`` * f2 at the pinion
         speed ``speed_rpm`` (rpm)."""
         if not isinstance(pair, GearPair):

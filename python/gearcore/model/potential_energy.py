@@ -25,8 +25,9 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import Iterable, Optional, Sequence
+from typing import Optional
 
 import numpy as np
 
@@ -116,11 +117,27 @@ class PotentialEnergyStiffness:
 
     def _make_tooth(self, gear: str) -> Tooth:
         z = self.pair.z1 if gear == "pinion" else self.pair.z2
-        geometry = Tooth(z, self.pair.module, math.radians(self.pair.pressure_angle), self.pair.face_width,
-                         self.addendum, self.dedendum, None, self.root)
+        geometry = Tooth(
+            z,
+            self.pair.module,
+            math.radians(self.pair.pressure_angle),
+            self.pair.face_width,
+            self.addendum,
+            self.dedendum,
+            None,
+            self.root,
+        )
         bore = self.bore_ratio * geometry.start[2]
-        return Tooth(z, geometry.module, geometry.pressure_angle, geometry.face_width, self.addendum,
-                     self.dedendum, bore, self.root)
+        return Tooth(
+            z,
+            geometry.module,
+            geometry.pressure_angle,
+            geometry.face_width,
+            self.addendum,
+            self.dedendum,
+            bore,
+            self.root,
+        )
 
     @functools.cached_property
     def _path_lengths(self) -> tuple[float, float, float]:
@@ -167,10 +184,12 @@ class PotentialEnergyStiffness:
         sections = [d.section(tooth) for d in defects if isinstance(d, (ToothCrack, ToothSpall))]
         section = None
         if sections:
+
             def section(x: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
                 # Several defects on one tooth: the weakest section of them at each x.
                 parts = [f(x, h) for f in sections]
                 return np.min([a for a, _ in parts], axis=0), np.min([i for _, i in parts], axis=0)
+
         bending, shear, axial = beam_compliances(tooth, roll, self.young_modulus, self.poisson, section)
         fillet = fillet_compliance(tooth, roll, self.young_modulus) if self.fillet_foundation else np.zeros_like(roll)
         return dict(bending=bending, shear=shear, axial=axial, fillet=fillet)
@@ -184,18 +203,31 @@ class PotentialEnergyStiffness:
                 lost = np.maximum(lost, np.where(d.covers(tooth, roll), d.width, 0.0))
         return lost
 
-    def pair_curve(self, s: Optional[np.ndarray] = None, pinion_defects: Sequence[object] = (),
-                   wheel_defects: Sequence[object] = ()) -> np.ndarray:
+    def pair_curve(
+        self,
+        s: Optional[np.ndarray] = None,
+        pinion_defects: Sequence[object] = (),
+        wheel_defects: Sequence[object] = (),
+    ) -> np.ndarray:
         """Stiffness of one tooth pair (N/m) at contact positions s (default: the tabulated
         ones), with the geometric defects of its two teeth."""
         s = self.positions() if s is None else np.asarray(s, dtype=float)
         if any(isinstance(d, MissingTooth) for d in (*pinion_defects, *wheel_defects)):
             return np.zeros_like(s)
-        compliance = sum(sum(self.components(g, s, d).values()) for g, d in
-                         (("pinion", pinion_defects), ("wheel", wheel_defects)))
+        compliance = sum(
+            sum(self.components(g, s, d).values()) for g, d in (("pinion", pinion_defects), ("wheel", wheel_defects))
+        )
         if self.hertz:
-            width = self.pair.face_width - self._lost_width("pinion", s, pinion_defects) - self._lost_width("wheel", s, wheel_defects)
-            contact = np.where(width > 0.0, 1.0 / hertz_stiffness(self.young_modulus, self.poisson, 1.0) / np.maximum(width, 1e-300), np.inf)
+            width = (
+                self.pair.face_width
+                - self._lost_width("pinion", s, pinion_defects)
+                - self._lost_width("wheel", s, wheel_defects)
+            )
+            contact = np.where(
+                width > 0.0,
+                1.0 / hertz_stiffness(self.young_modulus, self.poisson, 1.0) / np.maximum(width, 1e-300),
+                np.inf,
+            )
             compliance = compliance + contact
         return np.where(np.isfinite(compliance), 1.0 / compliance, 0.0)
 
@@ -233,11 +265,15 @@ class PotentialEnergyStiffness:
         """The stiffness over time for a pinion speed in rpm, with the defects applied: the
         geometric ones change their tooth's curve, the severity ones scale it."""
         if pair != self.pair:
-            raise ValueError("pair: expected the GearPair this PotentialEnergyStiffness was built for "
-                             "(pass the same pair to simulate)")
+            raise ValueError(
+                "pair: expected the GearPair this PotentialEnergyStiffness was built for "
+                "(pass the same pair to simulate)"
+            )
         period = 1.0 / pair.mesh_frequency(speed_rpm)
-        per_tooth: dict[str, list[list[object]]] = {"pinion": [[] for _ in range(pair.z1)],
-                                                    "wheel": [[] for _ in range(pair.z2)]}
+        per_tooth: dict[str, list[list[object]]] = {
+            "pinion": [[] for _ in range(pair.z1)],
+            "wheel": [[] for _ in range(pair.z2)],
+        }
         factors = {"pinion": np.ones(pair.z1), "wheel": np.ones(pair.z2)}
         for d in defects:
             if isinstance(d, (LocalizedDefect, DistributedDefect)):
@@ -248,20 +284,30 @@ class PotentialEnergyStiffness:
                     raise ValueError(f"tooth: expected an index in [0, {z - 1}] for the {d.gear}, got {d.tooth}")
                 per_tooth[d.gear][d.tooth].append(d)
             else:
-                raise TypeError("defects: expected LocalizedDefect, DistributedDefect, ToothCrack, ToothSpall or "
-                                f"MissingTooth items, got {type(d).__name__}")
+                raise TypeError(
+                    "defects: expected LocalizedDefect, DistributedDefect, ToothCrack, ToothSpall or "
+                    f"MissingTooth items, got {type(d).__name__}"
+                )
         classes: dict[str, list[int]] = {}
         keys: dict[str, list[tuple]] = {}
         for gear in ("pinion", "wheel"):
             seen: dict[tuple, int] = {}
-            classes[gear] = [seen.setdefault((tuple(map(repr, ds)), float(f)), len(seen))
-                             for ds, f in zip(per_tooth[gear], factors[gear])]
+            classes[gear] = [
+                seen.setdefault((tuple(map(repr, ds)), float(f)), len(seen))
+                for ds, f in zip(per_tooth[gear], factors[gear])
+            ]
             first = {c: i for i, c in reversed(list(enumerate(classes[gear])))}
             keys[gear] = [(per_tooth[gear][first[c]], factors[gear][first[c]]) for c in range(len(seen))]
-        curves = np.array([f_p * f_w * _kept_pair_curve(self, tuple(d_p), tuple(d_w))
-                           for d_p, f_p in keys["pinion"] for d_w, f_w in keys["wheel"]])
-        return _gearcore.TabulatedMesh(self.contact_ratio, period, np.ascontiguousarray(curves),
-                                       classes["pinion"], classes["wheel"])
+        curves = np.array(
+            [
+                f_p * f_w * _kept_pair_curve(self, tuple(d_p), tuple(d_w))
+                for d_p, f_p in keys["pinion"]
+                for d_w, f_w in keys["wheel"]
+            ]
+        )
+        return _gearcore.TabulatedMesh(
+            self.contact_ratio, period, np.ascontiguousarray(curves), classes["pinion"], classes["wheel"]
+        )
 
 
 @functools.lru_cache(maxsize=64)

@@ -8,8 +8,9 @@ approximation that rings near the jumps (Gibbs), kept for comparison.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Iterable, Union
+from typing import Union
 
 import numpy as np
 
@@ -59,7 +60,9 @@ class RectangularStiffness:
         """The stiffness over time for a pinion speed in rpm, with the defects applied."""
         pinion, wheel = tooth_factors(pair, defects)
         period = 1.0 / pair.mesh_frequency(speed_rpm)
-        return _gearcore.RectangularMesh(self.k_max, self.k_min, self.contact_ratio, period, pinion.tolist(), wheel.tolist())
+        return _gearcore.RectangularMesh(
+            self.k_max, self.k_min, self.contact_ratio, period, pinion.tolist(), wheel.tolist()
+        )
 
 
 @dataclass(frozen=True)
@@ -93,7 +96,9 @@ class FourierStiffness:
     def timeline(self, pair: GearPair, speed_rpm: float, defects: Iterable[Defect] = ()) -> _gearcore.FourierMesh:
         """The series for a pinion speed in rpm. Tooth defects need the rectangular model."""
         if tuple(defects):
-            raise ValueError("defects: the Fourier series models a healthy mesh only; use RectangularStiffness with defects")
+            raise ValueError(
+                "defects: the Fourier series models a healthy mesh only; use RectangularStiffness with defects"
+            )
         period = 1.0 / pair.mesh_frequency(speed_rpm)
         return _gearcore.FourierMesh(self.k_max, self.k_min, self.contact_ratio, period, self.harmonics)
 
@@ -118,7 +123,9 @@ def mesh_stiffness(
     [60000000.0, 30000000.0]
     """
     if not isinstance(stiffness, (RectangularStiffness, FourierStiffness, PotentialEnergyStiffness)):
-        raise TypeError("stiffness: expected RectangularStiffness, FourierStiffness or PotentialEnergyStiffness, "
-                        f"got {type(stiffness).__name__}")
+        raise TypeError(
+            "stiffness: expected RectangularStiffness, FourierStiffness or PotentialEnergyStiffness, "
+            f"got {type(stiffness).__name__}"
+        )
     times = _validate.float_array("t", t, (0, 1, 2))
     return stiffness.timeline(pair, speed_rpm, defects).stiffness_at(times.ravel()).reshape(times.shape)

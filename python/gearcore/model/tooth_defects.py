@@ -66,8 +66,9 @@ class ToothCrack:
             raise ValueError(f"angle: expected degrees in (0, 90], got {angle}")
 
     @classmethod
-    def of_thickness(cls, fraction: float, gear: str = "pinion", tooth: int = 0, angle: float = 45.0, *,
-                     tooth_geometry: Tooth) -> "ToothCrack":
+    def of_thickness(
+        cls, fraction: float, gear: str = "pinion", tooth: int = 0, angle: float = 45.0, *, tooth_geometry: Tooth
+    ) -> ToothCrack:
         """The crack whose depth across the tooth, q sin(nu), is ``fraction`` of the tooth
         thickness 2 h_0 where the tooth is fixed (0.5 reaches the centre line)."""
         fraction = _validate.positive("fraction", fraction)
@@ -79,8 +80,10 @@ class ToothCrack:
     def section(self, tooth: Tooth) -> Section:
         h_q = tooth.start[1] - self.depth * math.sin(math.radians(self.angle))
         if h_q < -1e-12 * tooth.module:
-            raise ValueError(f"depth: the crack tip crosses the centre line (h_q = {h_q:.3e} m < 0); "
-                             f"expected q sin(angle) <= {tooth.start[1]:.4e} m")
+            raise ValueError(
+                f"depth: the crack tip crosses the centre line (h_q = {h_q:.3e} m < 0); "
+                f"expected q sin(angle) <= {tooth.start[1]:.4e} m"
+            )
         h_q = max(h_q, 0.0)
         width = tooth.face_width
 
@@ -146,8 +149,9 @@ class ToothSpall:
             area = full_area - notch
             # Centroid shift away from the notch, then the parallel-axis theorem.
             shift = -notch * (h - depth / 2.0) / area
-            inertia = (full_inertia + full_area * shift**2
-                       - (w * depth**3 / 12.0 + notch * (h - depth / 2.0 - shift) ** 2))
+            inertia = (
+                full_inertia + full_area * shift**2 - (w * depth**3 / 12.0 + notch * (h - depth / 2.0 - shift) ** 2)
+            )
             inside = (x >= x_lo) & (x <= x_hi)
             return np.where(inside, area, full_area), np.where(inside, inertia, full_inertia)
 

@@ -182,13 +182,18 @@ def fillet_compliance(tooth: Tooth, roll: np.ndarray, young_modulus: float) -> n
     theta_f = math.asin(h0 / rf) if h0 < rf else tooth.alpha2
     bore = tooth.bore_radius if tooth.bore_radius is not None else 0.5 * rf
     hfi = rf / bore
-    coef = {k: a / theta_f**2 + b * hfi**2 + c * hfi / theta_f + d / theta_f + e * hfi + f
-            for k, (a, b, c, d, e, f) in SAINSOT.items()}
+    coef = {
+        k: a / theta_f**2 + b * hfi**2 + c * hfi / theta_f + d / theta_f + e * hfi + f
+        for k, (a, b, c, d, e, f) in SAINSOT.items()
+    }
     u_f = x_c - h_c * np.tan(a1) - rf
     s_f = 2.0 * rf * theta_f
     ratio = u_f / s_f
-    return np.cos(a1) ** 2 / (young_modulus * tooth.face_width) * (
-        coef["L"] * ratio**2 + coef["M"] * ratio + coef["P"] * (1.0 + coef["Q"] * np.tan(a1) ** 2))
+    return (
+        np.cos(a1) ** 2
+        / (young_modulus * tooth.face_width)
+        * (coef["L"] * ratio**2 + coef["M"] * ratio + coef["P"] * (1.0 + coef["Q"] * np.tan(a1) ** 2))
+    )
 
 
 def hertz_stiffness(young_modulus: float, poisson: float, width: float) -> float:

@@ -8,15 +8,17 @@ caller's layout (a view, no copy).
 from __future__ import annotations
 
 import numbers
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Optional, Sequence, Tuple, Union
+from typing import Any, Optional, Union
 
 import numpy as np
 
 from .. import _gearcore, _validate
 
-WindowSpec = Union[None, str, Tuple[str, float], Sequence[float], np.ndarray]
+WindowSpec = Union[None, str, tuple[str, float], Sequence[float], np.ndarray]
 DetrendSpec = Union[str, bool, None]
+
 
 @dataclass(frozen=True)
 class Signals:

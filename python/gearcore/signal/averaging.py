@@ -104,16 +104,22 @@ def welch(
     signals = _signals.signals("x", x, axis)
     _validate.choice("scaling", scaling, ("density", "spectrum"))
     _validate.choice("average", average, ("mean", "median"))
-    named = window is None or isinstance(window, str) or (isinstance(window, tuple) and bool(window)
-                                                          and isinstance(window[0], str))
+    named = (
+        window is None
+        or isinstance(window, str)
+        or (isinstance(window, tuple) and bool(window) and isinstance(window[0], str))
+    )
     if named:
         if nperseg is None:
             nperseg = min(256, signals.n)
         else:
             nperseg = _validate.integer("nperseg", nperseg, 1)
             if nperseg > signals.n:
-                warnings.warn(f"nperseg = {nperseg} is greater than input length = {signals.n}, using "
-                              f"nperseg = {signals.n}", UserWarning, stacklevel=2)
+                warnings.warn(
+                    f"nperseg = {nperseg} is greater than input length = {signals.n}, using nperseg = {signals.n}",
+                    UserWarning,
+                    stacklevel=2,
+                )
                 nperseg = signals.n
         weights = _signals.window(window, nperseg)
     else:
@@ -131,8 +137,9 @@ def welch(
     nfft = nperseg if nfft is None else _validate.integer("nfft", nfft, 1)
     if nfft < nperseg:
         raise ValueError(f"nfft: expected a transform length >= nperseg = {nperseg}, got {nfft}")
-    values = _gearcore.welch(signals.data, fs, weights, nperseg, noverlap, nfft, _signals.detrend(detrend), scaling,
-                             average)
+    values = _gearcore.welch(
+        signals.data, fs, weights, nperseg, noverlap, nfft, _signals.detrend(detrend), scaling, average
+    )
     return np.fft.rfftfreq(nfft, 1.0 / fs), signals.restore(values)
 
 
@@ -259,8 +266,9 @@ class WelchAccumulator:
             raise TypeError(f"settings: expected a gearcore.Welch, got {type(settings).__name__}")
         self.settings = settings
         weights = _signals.window(settings.window, settings.nperseg)
-        self._state = _gearcore.WelchState(self.fs, weights, settings.nperseg, settings.overlap, None, "constant",
-                                           settings.scaling, "mean")
+        self._state = _gearcore.WelchState(
+            self.fs, weights, settings.nperseg, settings.overlap, None, "constant", settings.scaling, "mean"
+        )
 
     @property
     def segments(self) -> int:
@@ -287,5 +295,6 @@ class WelchAccumulator:
             raise ValueError(f"nperseg: the signal is shorter than one segment ({self.settings.nperseg} samples)")
         f, pxx = self.spectrum()
         quefrency, cepstrum = cepstrum_of_spectrum(pxx, self.fs, self.settings.nperseg, self.settings.floor)
-        return WelchSpectrum(f=f, pxx=pxx, quefrency=quefrency, cepstrum=cepstrum, segments=self.segments,
-                             settings=self.settings)
+        return WelchSpectrum(
+            f=f, pxx=pxx, quefrency=quefrency, cepstrum=cepstrum, segments=self.segments, settings=self.settings
+        )

@@ -30,7 +30,8 @@ Choices that change the numbers, stated so that results can be compared:
 from __future__ import annotations
 
 import numbers
-from typing import Any, Optional, Sequence, Tuple, Union
+from collections.abc import Sequence
+from typing import Any, Optional, Union
 
 import numpy as np
 
@@ -43,7 +44,7 @@ POWER_FLOOR = 1e-16
 #: Default floor of the real and complex cepstra, a fraction of the largest |X_k| (160 dB).
 AMPLITUDE_FLOOR = 1e-8
 
-Family = Tuple[float, int, float]
+Family = tuple[float, int, float]
 
 
 def power_cepstrum(
@@ -250,8 +251,13 @@ def _families(remove: Sequence[Family]) -> list[Family]:
             period, count, width = item
         except (TypeError, ValueError):
             raise TypeError(f"remove: expected (period, count, width) items, got {item!r}") from None
-        families.append((_validate.positive("period", period), _validate.integer("count", count, 1),
-                         _validate.non_negative("width", width)))
+        families.append(
+            (
+                _validate.positive("period", period),
+                _validate.integer("count", count, 1),
+                _validate.non_negative("width", width),
+            )
+        )
     return families
 
 

@@ -11,14 +11,15 @@ rahmonics at multiples of 1/f1 in the cepstrum.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Any, Iterable, Optional
+from typing import Any, Optional
 
 import numpy as np
 
-from . import _signals
 from .. import _validate
 from ..model.gear import GearPair
+from . import _signals
 
 
 @dataclass(frozen=True)
@@ -102,8 +103,9 @@ def _axis_values(name: str, values: Any, n: int) -> np.ndarray:
     return array
 
 
-def _read(where: np.ndarray, data: _signals.Signals, expected: np.ndarray, tolerance: np.ndarray,
-          what: str) -> PeakReading:
+def _read(
+    where: np.ndarray, data: _signals.Signals, expected: np.ndarray, tolerance: np.ndarray, what: str
+) -> PeakReading:
     # Finite data is required here too: a NaN would silently win or lose every comparison.
     if not np.all(np.isfinite(data.data)):
         raise ValueError(f"{what}: expected finite values, got NaN or infinity")
@@ -312,7 +314,9 @@ def strongest_period(tau: Any, c: Any, tau_min: float, tau_max: float) -> float:
     tau_max = _validate.positive("tau_max", tau_max)
     half = tau[c.shape[0] // 2]
     if not tau_min < tau_max <= half:
-        raise ValueError(f"tau_max: expected tau_min < tau_max <= {half} s (the half cepstrum), got [{tau_min}, {tau_max}]")
+        raise ValueError(
+            f"tau_max: expected tau_min < tau_max <= {half} s (the half cepstrum), got [{tau_min}, {tau_max}]"
+        )
     lo = max(int(np.searchsorted(tau, tau_min, side="left")), 1)
     hi = int(np.searchsorted(tau, tau_max, side="right"))
     if hi <= lo:

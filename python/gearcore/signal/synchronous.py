@@ -142,8 +142,9 @@ def tsa(
     phase = np.arange(points) / points
     times = (np.arange(revolutions)[:, None] + phase[None, :]) * period
     samples = np.interp(times.ravel() * fs, np.arange(x.size), x).reshape(revolutions, points)
-    return SynchronousAverage(angle=2.0 * math.pi * phase, average=samples.mean(axis=0),
-                              period=period, revolutions=revolutions)
+    return SynchronousAverage(
+        angle=2.0 * math.pi * phase, average=samples.mean(axis=0), period=period, revolutions=revolutions
+    )
 
 
 def _orders(average: SynchronousAverage, teeth: int) -> tuple[np.ndarray, np.ndarray]:
@@ -215,8 +216,9 @@ class ConditionMetrics:
     energy_ratio: float
 
 
-def condition_metrics(average: SynchronousAverage, teeth: int,
-                      residual_variance: Optional[float] = None) -> ConditionMetrics:
+def condition_metrics(
+    average: SynchronousAverage, teeth: int, residual_variance: Optional[float] = None
+) -> ConditionMetrics:
     """FM0, FM4, NA4, M6A, M8A and the energy ratio of a synchronous average.
 
     Parameters
