@@ -263,7 +263,16 @@ class PotentialEnergyStiffness:
 
     def timeline(self, pair: GearPair, speed_rpm: float, defects: Iterable[object] = ()) -> _gearcore.TabulatedMesh:
         """The stiffness over time for a pinion speed in rpm, with the defects applied: the
-        geometric ones change their tooth's curve, the severity ones scale it."""
+        geometric ones change their tooth's curve, the severity ones scale it. The mesh is kept
+        for the next call with the same values (it keeps the stride tables its runs build, so a
+        repeated simulation does not build them again)."""
+        defects = tuple(defects)
+        try:
+            return _kept_timeline(self, pair, float(speed_rpm), defects)
+        except TypeError:  # a defect that is not a hashable value
+            return self._timeline(pair, speed_rpm, defects)
+
+    def _timeline(self, pair: GearPair, speed_rpm: float, defects: Iterable[object]) -> _gearcore.TabulatedMesh:
         if pair != self.pair:
             raise ValueError(
                 "pair: expected the GearPair this PotentialEnergyStiffness was built for "
@@ -308,6 +317,13 @@ class PotentialEnergyStiffness:
         return _gearcore.TabulatedMesh(
             self.contact_ratio, period, np.ascontiguousarray(curves), classes["pinion"], classes["wheel"]
         )
+
+
+@functools.lru_cache(maxsize=16)
+def _kept_timeline(
+    model: PotentialEnergyStiffness, pair: GearPair, speed_rpm: float, defects: tuple
+) -> _gearcore.TabulatedMesh:
+    return model._timeline(pair, speed_rpm, defects)
 
 
 @functools.lru_cache(maxsize=64)
