@@ -1,7 +1,7 @@
 """What a user would otherwise write: the Newmark loops of the benchmarks, in numba and in plain
 Python/numpy, and scipy's solve_ivp restarted at every stiffness breakpoint.
 
-The loops are the textbook displacement form (MODEL.md section 4) with the effective stiffness
+The loops are the textbook displacement form (docs/theory.md section 4) with the effective stiffness
 precomputed per stiffness level, as a careful numba user writes them; they evaluate k at each
 step's end and so step over the jumps (first order in the step), while gearcore lands on them.
 Every step's displacement, velocity and acceleration is kept, as gearcore keeps them.

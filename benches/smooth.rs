@@ -77,7 +77,7 @@ fn smooth_vs_piecewise(c: &mut Criterion) {
     group.finish();
 }
 
-/// The paper's torsional model (MODEL.md section 3): pinion and wheel discs, the mesh between.
+/// The paper's torsional model (docs/theory.md section 3): pinion and wheel discs, the mesh between.
 fn torsional_smooth_vs_piecewise(c: &mut Criterion) {
     let mut group = c.benchmark_group("torsional_2dof_smooth_vs_piecewise");
     group.sample_size(10);

@@ -7,7 +7,7 @@
 //!   `wd = w sqrt(1 - zeta^2)`, applied around the static offset `F / k`;
 //! * for the paper's rectangular mesh stiffness, that closed form propagated exactly across
 //!   each constant segment (breakpoints `n T_e` and `(n + eps - 1) T_e` from integer cycle
-//!   counts), which is the exact solution of the piecewise-linear ODE (MODEL.md section 4);
+//!   counts), which is the exact solution of the piecewise-linear ODE (docs/theory.md section 4);
 //! * for N DOF with constant matrices, the modal solution of a fixed-fixed chain of three
 //!   equal masses (modes `sin(i j pi / 4)`, `w_j^2 = (k/m) (2 - 2 cos(j pi / 4))`) with
 //!   Rayleigh damping, which decouples the modes.
@@ -21,7 +21,7 @@ use gearcore::newmark::ndof::{self, MeshCoupling, Ndof, NdofOutput, NdofState};
 use gearcore::newmark::sdof::{self, Damping, Sdof, SdofOutput, SdofState};
 use gearcore::newmark::{Grid, Position, Scheme};
 
-// The paper's case (MODEL.md section 1 and 3).
+// The paper's case (docs/theory.md section 1 and 3).
 const TE: f64 = 60.0 / (22.0 * 550.0);
 const EPS: f64 = 1.66;
 const K_MAX: f64 = 6e7;
@@ -298,7 +298,7 @@ fn paper_case_converges_at_second_order_against_the_exact_piecewise_solution() {
             "observed order {p} between substeps {s0} and {s1}"
         );
     }
-    // MODEL.md section 4: 2.3e-1, 9.7e-3, 6.1e-4 at 200, 1000, 4000 steps per mesh period.
+    // docs/theory.md section 4: 2.3e-1, 9.7e-3, 6.1e-4 at 200, 1000, 4000 steps per mesh period.
     let (e200, e1000, e4000) = (errors[0].1, errors[1].1, errors[2].1);
     assert!(e200 < 0.4, "{e200}");
     assert!(e1000 < 1.5e-2, "{e1000}");

@@ -9,7 +9,7 @@
 //! u1 = u~ + beta h^2 a1                    v1 = v~ + gamma h a1
 //! ```
 //!
-//! It is the same scheme as the displacement form of MODEL.md section 4 (that one's effective
+//! It is the same scheme as the displacement form of docs/theory.md section 4 (that one's effective
 //! stiffness is this matrix divided by beta h^2), but it never divides by h^2: a step a few ulps
 //! long, which a breakpoint within rounding of a grid point creates, stays harmless.
 //!

@@ -689,7 +689,7 @@ mod tests {
         q
     }
 
-    /// MODEL.md section 4: on a grid of T_e / N the breakpoints n T_e fall within rounding of
+    /// docs/theory.md section 4: on a grid of T_e / N the breakpoints n T_e fall within rounding of
     /// grid points, which makes steps a few ulps long; the displacement form then glitches by
     /// 1.5 static deflections. Here they merge with the grid point and nothing glitches.
     #[test]

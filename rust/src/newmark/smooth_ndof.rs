@@ -504,7 +504,7 @@ mod tests {
     use crate::newmark::smooth;
 
     const TE: f64 = 60.0 / (22.0 * 550.0);
-    // The paper's pair (MODEL.md section 1): base radii, disc inertias, 20 N m on the pinion.
+    // The paper's pair (docs/theory.md section 1): base radii, disc inertias, 20 N m on the pinion.
     const R1: f64 = 0.020673;
     const R2: f64 = 0.041346;
     const J1: f64 = 5.7403e-5;
@@ -694,7 +694,7 @@ mod tests {
     }
 
     /// The torsional model's transmission error q = r1 theta1 + r2 theta2 is the elastic mode
-    /// of the one-DOF smooth integrator (MODEL.md section 3): in exact arithmetic every step is
+    /// of the one-DOF smooth integrator (docs/theory.md section 3): in exact arithmetic every step is
     /// the same (module doc), so the two differ by rounding only.
     #[test]
     fn the_torsional_model_gives_the_elastic_mode_of_the_one_dof_integrator() {
