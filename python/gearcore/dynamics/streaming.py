@@ -158,9 +158,9 @@ def simulate_chunks(
         Output samples per chunk (the last may be shorter). Default: sized so that each
         kernel call takes about 0.1 s, so that Ctrl-C (KeyboardInterrupt) stops the run
         within that time; the boundaries then depend on the machine's speed, the numbers not.
-        A chunk costs some 25 us (elastic mode) to 40 us (torsional model) more than its
-        samples: 2 s of the paper's case at 20 kHz in chunks of 64 samples take 18 and 30 ms,
-        against 3.4 and 4.4 ms in one call.
+        A chunk costs some 20 us (elastic mode) to 40 us (torsional model) more than its
+        samples: 2 s of the paper's case at 20 kHz in chunks of 64 samples take about 14 and
+        30 ms, against a few ms in one call.
     progress : bool
         Show a tqdm progress bar, updated once per chunk.
 
