@@ -74,9 +74,8 @@ fn sdof_run<T: Timeline>(
     state
 }
 
-/// One N-DOF run of `n_out` samples from rest at `u0`, every sample kept. The levels' maps are
-/// kept from one call to the next (`newmark::ndof::level_cache`), so an iteration times the
-/// steps; the first call of a run also builds them.
+/// One N-DOF run of `n_out` samples from rest at `u0`, every sample kept: an iteration builds
+/// the levels' maps it meets, as one call of the run's integrator does, and takes the steps.
 fn ndof_run<T: Timeline>(
     system: &Ndof,
     timeline: &T,

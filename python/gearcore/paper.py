@@ -43,7 +43,7 @@ SIDEBAND_ORDERS = (-3, -2, -1, 1, 2, 3)
 
 @dataclass(frozen=True)
 class PaperSettings:
-    """Parameters of the paper run (defaults: the paper's case, MODULE notes)."""
+    """Parameters of the paper run (defaults: the paper's case, module docstring)."""
 
     speed_rpm: float = 550.0
     torque: float = 20.0

@@ -27,7 +27,7 @@ use crate::error::{check_finite, check_positive, GearError, Result};
 use crate::mesh_stiffness::Timeline;
 
 /// What an integrator derived from a mesh and keeps for its next call on it (the tables of
-/// `newmark::smooth`): the bindings clone the mesh for every call, and the clones share this.
+/// `newmark::smooth`): every clone of the mesh (an integrator's, the Python object's) shares it.
 /// Values taken from it are the ones the integrator would build again, so whether it finds
 /// them changes no number, only the time.
 #[derive(Debug, Clone, Default)]

@@ -12,8 +12,10 @@ For the transmission error q (m) with its mean removed, d = q - mean(q):
   the amplitude A = |2/N sum d e^{-2 pi i k f_e t}| (a one-bin DFT at exactly k f_e, so it
   needs no frequency grid; leakage from other lines is that of a rectangular window).
 
-This is the stand-in that the diagnosis function of issue 4 can replace: :func:`gearcore.sweep`
-calls only this function.
+:func:`gearcore.sweep` reports these for every case: they need no more than two samples and no
+speed beyond the record's own, so they hold for the short records a sweep runs, where the
+diagnosis's indicators (:func:`gearcore.indicators`) need two turns of the slower shaft. Both
+read the time-domain ones from :func:`waveform_statistics`.
 """
 
 from __future__ import annotations

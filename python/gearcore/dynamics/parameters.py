@@ -111,7 +111,12 @@ class Case:
                     "with this stiffness use LocalizedDefect or DistributedDefect"
                 )
             if not isinstance(d, (LocalizedDefect, DistributedDefect) + GEOMETRIC):
-                raise TypeError(f"defects: expected LocalizedDefect or DistributedDefect items, got {type(d).__name__}")
+                raise TypeError(
+                    "defects: expected LocalizedDefect, DistributedDefect, ToothCrack, ToothSpall or MissingTooth "
+                    f"items, got {type(d).__name__}"
+                )
+        if defects and isinstance(self.stiffness, FourierStiffness):
+            raise ValueError("defects: the Fourier series models a healthy mesh only; use RectangularStiffness")
         object.__setattr__(self, "defects", defects)
         object.__setattr__(self, "speed_rpm", _validate.positive("speed_rpm", self.speed_rpm))
         if not callable(self.torque):

@@ -19,7 +19,7 @@ import numpy as np
 
 from .. import _gearcore
 from ..model.stiffness import FourierStiffness
-from .parameters import Case, Record
+from .parameters import Case, Record, Solver
 from .run import _newmark_periodic_state, default_substeps
 
 
@@ -82,6 +82,8 @@ def steady_state(case: Optional[Case] = None) -> SteadyState:
         raise TypeError(f"case: expected a gearcore.Case, got {type(case).__name__}")
     if callable(case.torque):
         raise ValueError("torque: the periodic steady state needs a constant torque")
+    if case.model != "elastic":
+        raise ValueError("model: the periodic steady state is that of the elastic mode (model='elastic')")
     if isinstance(case.stiffness, FourierStiffness):
         raise ValueError("stiffness: the periodic steady state needs RectangularStiffness or PotentialEnergyStiffness")
     pair = case.pair
@@ -90,10 +92,10 @@ def steady_state(case: Optional[Case] = None) -> SteadyState:
     force = float(case.torque) / pair.base_radius1
     period = timeline.segment_start(timeline.period_segments())
     if isinstance(timeline, _gearcore.TabulatedMesh):
-        fs = Record().fs
+        solver, fs = Solver(), Record().fs  # simulate's defaults
         rate = fs * default_substeps(pair, case.stiffness, fs)
         q, v, multipliers = _newmark_periodic_state(
-            timeline, pair.equivalent_mass, c_constant, c_proportional, force, rate, 0.5, 0.25
+            timeline, pair.equivalent_mass, c_constant, c_proportional, force, rate, solver.gamma, solver.beta
         )
         radius = float(np.max(np.abs(multipliers)))
     else:

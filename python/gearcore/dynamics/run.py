@@ -21,7 +21,7 @@ from .. import _gearcore, _validate
 from ..model import Stiffness
 from ..model.defects import tooth_factors
 from ..model.gear import GearPair
-from ..model.stiffness import FourierStiffness
+from ..model.stiffness import FourierStiffness, RectangularStiffness
 from .noise import resolve_seed
 from .parameters import Case, Record, Solver
 
@@ -110,12 +110,12 @@ class ChunkedRun:
                 raise TypeError(f"{name}: expected a gearcore.{kind.__name__}, got {type(value).__name__}")
         pair, stiffness, torque, model, start = case.pair, case.stiffness, case.torque, case.model, solver.start
         smooth = case.smooth
-        if smooth and (solver.method != "newmark" or solver.threads != 1):
-            raise ValueError("method: PotentialEnergyStiffness runs with method='newmark' and threads=1")
-        if solver.method == "exact" and isinstance(stiffness, FourierStiffness):
+        if solver.method != "newmark" and not isinstance(stiffness, RectangularStiffness):
             raise ValueError("method: 'exact' needs RectangularStiffness (a piecewise-constant stiffness)")
-        if solver.threads > 1 and model != "elastic":
-            raise ValueError("threads: more than one thread is available for the elastic model only")
+        if solver.threads > 1 and (model != "elastic" or not isinstance(stiffness, RectangularStiffness)):
+            raise ValueError(
+                "threads: more than one thread is available for the elastic model with RectangularStiffness only"
+            )
         if start == "periodic" and (model != "elastic" or callable(torque) or isinstance(stiffness, FourierStiffness)):
             raise ValueError(
                 "start: 'periodic' needs the elastic model, a RectangularStiffness or "
@@ -224,8 +224,7 @@ class ChunkedRun:
             if self._constant_load is not None:
                 common["force"] = self._constant_load / self.r1
             # More than one thread runs overlapped blocks: equal to one thread to 1e-12 only,
-            # so the chunking then changes the last digits too. Piecewise-constant stiffness only.
-            threads = self.threads if isinstance(self.timeline, _gearcore.RectangularMesh) else 1
+            # so the chunking then changes the last digits too.
             return _gearcore.Integrator(
                 self.timeline,
                 self.pair.equivalent_mass,
@@ -233,7 +232,7 @@ class ChunkedRun:
                 self.c_proportional,
                 self.fs,
                 self.substeps,
-                threads=threads,
+                threads=self.threads,
                 **common,
             )
         j1, j2 = self.pair.inertia1, self.pair.inertia2
@@ -258,7 +257,10 @@ class ChunkedRun:
         """The callable torque at samples start..stop (inclusive) of the fs grid, N m."""
         assert callable(self.torque)
         t = np.arange(start, stop + 1) / self.fs  # integers divided: the same times in every window
-        return _validate.float_array("torque", np.broadcast_to(self.torque(t), t.shape), 1)
+        values = _validate.float_array("torque", np.broadcast_to(self.torque(t), t.shape), 1)
+        if np.any(values <= 0.0):
+            raise ValueError(f"torque: expected a positive pinion torque (N m) at every time, got {values.min()}")
+        return values
 
     def _load(self, n: int) -> tuple[np.ndarray, Optional[float], int]:
         """The pinion torque the kernel needs over the next n samples: (values, interval, index

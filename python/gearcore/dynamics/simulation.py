@@ -27,7 +27,7 @@ from ..model import Defect, Stiffness
 from ..model.gear import GearPair
 from ..model.stiffness import RectangularStiffness
 from ..signal.averaging import Welch
-from .parameters import Case, Record, Solver, Torque
+from .parameters import Torque, run_parameters
 from .result import SimulationResult
 from .run import ChunkedRun
 from .streaming import Stream, accumulator_for, run_in_memory
@@ -125,21 +125,9 @@ def simulate(  # type: ignore[misc]
     >>> slow.fs, slow.q.size
     (2000.0, 200)
     """
-    case = Case(
-        pair=pair,
-        stiffness=stiffness,
-        defects=defects,
-        speed_rpm=speed_rpm,
-        torque=torque,
-        damping_ratio=damping_ratio,
-        damping=damping,
-        model=model,
-    )
-    solver = Solver(method=method, substeps=substeps, gamma=gamma, beta=beta, threads=threads, start=start)
-    record = Record(
-        duration=duration, fs=fs, discard=discard, decimate=decimate, antialias=antialias, noise=noise, seed=seed
-    )
-    stream = Stream(ChunkedRun(case, solver, record))
+    # The parameters as named above, each handed to the value that has a field of its name.
+    keywords = {name: value for name, value in locals().items() if name not in ("spectrum", "out", "progress")}
+    stream = Stream(ChunkedRun(*run_parameters(**keywords)))
     if out is None:
         return run_in_memory(stream, spectrum, progress)
     return write_run(out, stream, accumulator_for(stream, spectrum), progress)

@@ -80,7 +80,9 @@ class Stream:
         names = run.names + ("t",) if run.model == "elastic" else run.names
         if run.sample != 0:
             raise RuntimeError("a Stream runs once")
-        sizer = ChunkSizer(run.substeps)
+        # Overlapped blocks on several threads pay only where a block is long against the
+        # overlap that lets the damping forget its start (newmark/parallel.rs): larger chunks.
+        sizer = ChunkSizer(run.substeps, max_samples=1 << 16 if run.threads == 1 else 1 << 21)
         bar = progress_bar(progress, self.record_end, "simulate", "sample")
         try:
             while run.sample < self.record_start:  # the start-up transient, not recorded
@@ -139,9 +141,9 @@ def simulate_chunks(
 
     Memory stays that of one chunk whatever the duration. The chunks, concatenated, are bit
     for bit the arrays that ``simulate`` returns for the same parameters (equal to rounding,
-    1e-13, with FourierStiffness, and with PotentialEnergyStiffness in the elastic model:
-    their kernels restart each call from the acceleration of equilibrium instead of carrying
-    it).
+    1e-12, with PotentialEnergyStiffness where the substeps are too few for its stride
+    tables: that path follows local cubics of the curves from where each chunk starts; and
+    with ``threads`` > 1, whose overlapped blocks depend on the chunk's length).
 
     Parameters
     ----------
@@ -233,5 +235,10 @@ def accumulator_for(stream: Stream, spectrum: Optional[Welch]) -> Optional[Welch
     if spectrum.signal not in stream.names:
         raise ValueError(
             f"spectrum: signal {spectrum.signal!r} is not recorded; expected one of {', '.join(stream.names)}"
+        )
+    if stream.n_samples < spectrum.nperseg:
+        raise ValueError(
+            f"spectrum: nperseg {spectrum.nperseg} is longer than the record ({stream.n_samples} samples at "
+            f"{stream.fs:g} Hz): lower nperseg or lengthen duration"
         )
     return WelchAccumulator(stream.fs, spectrum)

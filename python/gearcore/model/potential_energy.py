@@ -268,9 +268,10 @@ class PotentialEnergyStiffness:
         repeated simulation does not build them again)."""
         defects = tuple(defects)
         try:
-            return _kept_timeline(self, pair, float(speed_rpm), defects)
-        except TypeError:  # a defect that is not a hashable value
+            hash((self, pair, defects))
+        except TypeError:  # a defect that is not a frozen value: built each time
             return self._timeline(pair, speed_rpm, defects)
+        return _kept_timeline(self, pair, float(speed_rpm), defects)
 
     def _timeline(self, pair: GearPair, speed_rpm: float, defects: Iterable[object]) -> _gearcore.TabulatedMesh:
         if pair != self.pair:

@@ -1,8 +1,9 @@
 //! The Python extension `gearcore._gearcore`: the only place that names pyo3 and numpy.
 //!
 //! Each function borrows its arrays, calls a kernel with the GIL released, and moves the
-//! result vectors into numpy arrays without copying. Validation is the kernels' job; here
-//! `GearError` becomes one Python exception per kind (see [`to_py_err`]).
+//! result vectors into numpy arrays without copying. The user's input is validated by the
+//! Python layer, where its names are known; the kernels keep their own invariants as errors,
+//! never panics, and here `GearError` becomes one Python exception per kind (see [`to_py_err`]).
 
 mod dynamics;
 mod integrator;
