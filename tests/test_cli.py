@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from gearcore import cli
 from gearcore.cli import main
 
 DATA = Path(__file__).parent / "data"
@@ -150,3 +151,17 @@ def test_argument_errors_and_no_arguments_from_a_shell(tmp_path):
     run = subprocess.run([sys.executable, "-m", "gearcore"], capture_output=True, text=True, cwd=tmp_path)
     assert run.returncode == 0, run.stderr
     assert "wrote 10 files" in run.stdout and (tmp_path / "gearcore-paper" / "summary.json").is_file()
+
+
+def test_command_line_runs_the_paper_cases(capsys, tmp_path):
+    assert cli.main(["paper", "--out", str(tmp_path), "--no-figures", "--duration", "1.0"]) == 0
+    out = capsys.readouterr().out
+    for case in ("healthy", "localised", "distributed defect (5 pinion teeth)", "all pinion teeth"):
+        assert case in out
+    assert "3426 Hz" in out and "201.667 Hz" in out
+
+
+def test_command_line_reports_bad_arguments_in_one_line(capsys):
+    assert cli.main(["paper", "--severity", "1.5"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "severity" in err[0]

@@ -3,6 +3,7 @@ it returns, and a decimated run never holds its internal steps."""
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 
@@ -10,6 +11,7 @@ import numpy as np
 import pytest
 
 import gearcore
+from tests._helpers import _child
 
 # VmHWM, the peak resident memory of this process's own address space: ru_maxrss would start
 # from the parent's, inherited across fork and exec, and hide the growth in a large pytest.
@@ -96,3 +98,35 @@ def test_two_threads_agree_with_one_to_1e_12_and_bad_thread_counts_are_named():
         gearcore.simulate(duration=0.01, threads=0)
     with pytest.raises(ValueError, match="threads"):
         gearcore.simulate(duration=0.01, model="torsional", threads=2)
+
+
+LONG_RUN = """
+    import re, sys, gearcore
+
+    def peak_rss_kb():
+        # VmHWM: the peak resident set of this process image (ru_maxrss would include the
+        # parent's before exec).
+        return int(re.search(r"VmHWM:\\s+(\\d+)", open("/proc/self/status").read()).group(1))
+
+    before = peak_rss_kb()
+    # 27 s at 20 kHz with 189 substeps: 1.02e8 internal steps; output decimated to 2 kHz.
+    stored = gearcore.simulate(duration=27.0, decimate=10, out=sys.argv[1], spectrum=gearcore.Welch(nperseg=4096))
+    after = peak_rss_kb()
+    result = stored.load()
+    steps = result.solver.substeps * round((27.0 + result.record.discard) * 20_000)
+    print(steps, stored.n_samples, before, after)
+"""
+
+
+@pytest.mark.slow
+def test_a_run_of_1e8_internal_steps_keeps_resident_memory_under_300_mb(tmp_path):
+    pytest.importorskip("h5py")
+    if not os.path.exists("/proc/self/status"):
+        pytest.skip("reads the peak resident memory from /proc (Linux)")
+    child = _child(LONG_RUN, str(tmp_path / "long.h5"))
+    out, err = child.communicate(timeout=120)
+    assert child.returncode == 0, err
+    steps, samples, before_kb, after_kb = map(int, out.split())
+    assert steps >= 10**8 and samples == 54_000
+    assert after_kb * 1024 < 300e6, f"peak RSS {after_kb / 1024:.0f} MB (after imports {before_kb / 1024:.0f} MB)"
+    os.unlink(tmp_path / "long.h5")

@@ -69,3 +69,35 @@ def test_concurrent_smooth_stiffness_runs_agree_with_one_made_alone_to_rounding(
             for name in ("q", "velocity", "acceleration"):
                 reference = getattr(alone, name)
                 assert np.abs(getattr(got, name) - reference).max() <= 1e-13 * np.abs(reference).max(), name
+
+
+def test_long_runs_release_the_gil():
+    import sys
+    import threading
+
+    from gearcore import _gearcore
+
+    mesh = gearcore.RectangularStiffness().timeline(gearcore.GearPair(), 550.0)
+    started, done = threading.Event(), threading.Event()
+
+    def long_run():
+        started.set()
+        # 8e6 steps, one per sample: a decimated run composes its substeps and is over too soon.
+        run = _gearcore.Integrator(mesh, 0.10745, 0.0, 4.6e-6, 4e6, 1, force=np.array([967.0]))
+        run.advance(8_000_000, record=False)
+        done.set()
+
+    # The main thread can run during the call only if the kernel lets go of the GIL.
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1.0)  # longer than the call: a held GIL is never handed over during it
+    try:
+        worker = threading.Thread(target=long_run)
+        worker.start()
+        started.wait()
+        ticks = 0
+        while not done.is_set():
+            ticks += 1
+        worker.join()
+    finally:
+        sys.setswitchinterval(interval)
+    assert ticks > 1000

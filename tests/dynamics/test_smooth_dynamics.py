@@ -116,3 +116,54 @@ def test_mesh_stiffness_against_ross():
     _, k = MODEL.cycle(400)
     assert np.mean(k) == pytest.approx(np.mean(k_ross), rel=0.15)
     assert np.max(k) / np.min(k) == pytest.approx(np.max(k_ross) / np.min(k_ross), rel=0.25)
+
+
+@pytest.fixture(scope="module")
+def model():
+    return gearcore.PotentialEnergyStiffness(PAIR)
+
+
+def _solve_ivp_q(result, timeline):
+    """q at result.t by DOP853 at rtol 1e-12 of m q'' + c(k) q' + k(t) q = F, k(t) the smooth
+    tabulated stiffness within each segment, one call per segment."""
+    from scipy.integrate import solve_ivp
+
+    m, k_m = result.case.pair.equivalent_mass, result.case.stiffness.mean
+    force = result.case.torque / result.case.pair.base_radius1
+    mu = 2 * result.case.damping_ratio * math.sqrt(m / k_m)
+    y = np.array([force / timeline.stiffness_at(np.zeros(1))[0], 0.0])
+    q = np.full(result.t.size, np.nan)
+    j, t0, t_end = 0, 0.0, result.t[-1]
+    while t0 < t_end:
+        t1 = min(timeline.segment_start(j + 1), t_end)
+        if t1 > t0:
+            last = np.nextafter(t1, 0.0)  # the segment's own k up to its end (its left limit)
+            k_of = lambda t: float(timeline.stiffness_at(np.array([min(max(t, t0), last)]))[0])  # noqa: E731
+
+            def rhs(t, s):
+                k = k_of(t)
+                return [s[1], (force - mu * k * s[1] - k * s[0]) / m]
+
+            sol = solve_ivp(
+                rhs, (t0, t1), y, method="DOP853", rtol=1e-12, atol=1e-12 * result.static_deflection, dense_output=True
+            )
+            inside = (result.t >= t0) & (result.t <= t1)
+            q[inside] = sol.sol(result.t[inside])[0]
+            y = sol.y[:, -1]
+        j, t0 = j + 1, t1
+    return q
+
+
+def test_simulate_follows_the_smooth_stiffness_like_solve_ivp_at_second_order(model):
+    """simulate's tabulated strides (newmark/smooth.rs) against solve_ivp of the same k(t): the
+    error is Newmark's, falling at second order in the substeps, not the tables' (whose own
+    error, 1e-13 of the static deflection, would stop that fall)."""
+    crack = gearcore.ToothCrack.of_thickness(0.3, "pinion", 3, tooth_geometry=model.tooth("pinion"))
+    runs = [
+        gearcore.simulate(stiffness=model, defects=[crack], duration=0.02, discard=0.0, substeps=s) for s in (300, 600)
+    ]
+    timeline = model.timeline(PAIR, runs[0].case.speed_rpm, [crack])
+    reference = _solve_ivp_q(runs[0], timeline)
+    errors = [np.abs(r.q - reference).max() / r.static_deflection for r in runs]
+    assert errors[0] < 1e-4, errors
+    assert math.log2(errors[0] / errors[1]) == pytest.approx(2.0, abs=0.15), errors

@@ -52,21 +52,6 @@ def test_case_indicators_are_those_of_the_simulated_record():
     assert condition_indicators(direct)["q_kurtosis"] == pytest.approx(np.mean(d**4) / np.mean(d**2) ** 2, rel=1e-12)
 
 
-def test_indicators_measure_the_mesh_line_power():
-    pair = gearcore.GearPair()
-    fe = pair.mesh_frequency(550.0)
-
-    class Fake:  # a pure line of amplitude 2 at f_e over whole mesh periods: power 2
-        t = np.arange(2000) / (40 * fe)
-        q = 1.0 + 2.0 * np.cos(2 * np.pi * fe * t)  # sampled at its peak: crest sqrt(2)
-        mesh_frequency = fe
-
-    values = condition_indicators(Fake())
-    assert values["mesh_power_1"] == pytest.approx(2.0, rel=1e-12)
-    assert values["mesh_power_2"] == pytest.approx(0.0, abs=1e-20)
-    assert values["q_mean"] == pytest.approx(1.0) and values["q_crest"] == pytest.approx(np.sqrt(2), rel=1e-9)
-
-
 def table_numbers(result):
     table = result.table()
     return {row["case"]: tuple(float(row[name]) for name in INDICATORS) for row in table}

@@ -1,14 +1,12 @@
-"""The paper's diagnosis on simulated signals (docs/theory.md section 6) and the readings on a
-measured gearbox (tests/data, SpectraQuest rig, CC BY 4.0)."""
-
-from pathlib import Path
+"""The paper's diagnosis on simulated signals (docs/theory.md section 6): the cepstral and spectral
+signatures of localized and distributed defects.
+"""
 
 import numpy as np
 import pytest
 
 import gearcore
 
-DATA = Path(__file__).parent / "data"
 PAIR = gearcore.GearPair()
 FREQ = gearcore.gear_frequencies(PAIR, 550.0)
 T1, T2, TE = FREQ.periods
@@ -73,45 +71,3 @@ def test_uniform_defect_on_all_teeth_leaves_the_cepstrum_and_raises_the_mesh_har
     # No sidebands appear: the stiffness is still periodic with T_e.
     sidebands = lines(runs["all_teeth"], FREQ.fe, [-1, 1]) / lines(runs["healthy"], FREQ.fe, [-1, 1])
     assert np.all(sidebands < 2.0)
-
-
-@pytest.fixture(scope="module")
-def gearbox():
-    load = lambda name: np.loadtxt(DATA / name, delimiter=",", skiprows=1)  # noqa: E731
-    return {"healthy": load("h30hz0.csv.gz"), "broken": load("b30hz0.csv.gz")}
-
-
-def test_measured_cepstra_have_the_shaft_family_near_431_samples(gearbox):
-    for name, x in gearbox.items():
-        assert x.shape[1] == 4
-        lag, c = gearcore.power_cepstrum(x, fs=1.0, axis=0)  # quefrency in samples
-        for channel in range(4):
-            period = gearcore.strongest_period(lag, c[:, channel], 380.0, 480.0)
-            assert 429.5 < period < 432.0, (name, channel, period)  # measured 430.3 .. 431.1
-        period = gearcore.strongest_period(lag, c[:, 0], 380.0, 480.0)
-        family = gearcore.rahmonic_amplitudes(lag, c, period, 3, axis=0)
-        background = np.median(np.abs(c[300:2200]), axis=0)
-        # Measured 7.6 to 15 times the background, on every channel of both files.
-        assert np.all(family.value > 4.0 * background[:, None]), name
-        expected = np.broadcast_to(period * np.arange(1, 4), family.position.shape)
-        np.testing.assert_allclose(family.position, expected, atol=6.0)
-
-
-def test_measured_spectra_have_mesh_lines_at_orders_32k_and_the_broken_tooth_moves_energy(gearbox):
-    mesh = {}
-    for name, x in gearbox.items():
-        lag, c = gearcore.power_cepstrum(x[:, 0], fs=1.0)
-        shaft = 1.0 / gearcore.strongest_period(lag, c, 380.0, 480.0)  # cycles per sample
-        f, S = gearcore.power_spectrum(x, fs=1.0, window="hann", axis=0)
-        orders = gearcore.order_axis(f, shaft)
-        mesh[name] = gearcore.sideband_amplitudes(orders, S, 0.0, 32.0, [1, 2, 3, 4], tolerance=0.5, axis=0).value
-        # The mesh lines stand far above the spectrum's median on every channel (measured
-        # 1.3e3 to 7e4 times).
-        assert np.all(mesh[name].max(axis=1) > 300.0 * np.median(S, axis=0)), name
-        # On a1 the strongest line above order 10 is a mesh order (128 healthy, 32 broken).
-        start = np.searchsorted(orders, 10.0)
-        top = orders[start + np.argmax(S[start:, 0])]
-        assert abs(top / 32.0 - round(top / 32.0)) * 32.0 < 0.5, (name, top)
-    # Channel a1: order 32 against the harmonics 64..128 (measured 0.044 healthy, 5.2 broken).
-    share = {name: m[0, 0] / m[0, 1:].sum() for name, m in mesh.items()}
-    assert share["broken"] > 10.0 * share["healthy"]

@@ -1,108 +1,17 @@
-"""Spectra and cepstra against independent references: scipy.signal, numpy FFT formulas,
-closed forms, and round trips."""
+"""Power, real and complex cepstra against numpy FFT formulas, scipy, MATLAB's formulas, closed forms
+and round trips; liftering and cepstral editing.
+"""
 
 import numpy as np
 import pytest
 import scipy.fft as sfft
 import scipy.signal as ss
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 import gearcore
 import gearcore.signal.cepstrum
 import gearcore.signal.readings
 import gearcore.signal.spectrum
-
-
-def rel_err(a, b):
-    """Largest difference relative to the largest reference value (bins near zero included)."""
-    return np.max(np.abs(np.asarray(a) - np.asarray(b))) / np.max(np.abs(b))
-
-
-@pytest.fixture
-def rng():
-    return np.random.default_rng(20261214)
-
-
-@pytest.mark.parametrize("window", ["hann", "boxcar", "hamming", "blackman", "flattop", ("kaiser", 8.6)])
-@pytest.mark.parametrize("detrend", ["constant", "linear", False])
-@pytest.mark.parametrize("scaling", ["density", "spectrum"])
-@pytest.mark.parametrize("n, nfft", [(1000, None), (999, None), (257, 512), (1000, 601), (1, None)])
-def test_power_spectrum_matches_scipy_periodogram(rng, window, detrend, scaling, n, nfft):
-    x = rng.normal(size=n) + 0.3 * np.arange(n) / n + 2.0
-    f, S = gearcore.power_spectrum(x, fs=123.0, window=window, detrend=detrend, scaling=scaling, nfft=nfft)
-    f_ref, S_ref = ss.periodogram(x, fs=123.0, window=window, detrend=detrend, scaling=scaling, nfft=nfft)
-    np.testing.assert_array_equal(f, f_ref)
-    # One sample with its trend removed is zero in both, up to scipy's rounding (1e-33).
-    scale = max(np.max(np.abs(S_ref)), 1e-20)
-    assert np.max(np.abs(S - S_ref)) <= 1e-10 * scale
-
-
-def test_power_spectrum_along_any_axis_of_nd_arrays(rng):
-    x = rng.normal(size=(3, 400, 2))
-    for axis in (0, 1, -1, -2):
-        f, S = gearcore.power_spectrum(x, fs=2.0, window="hann", axis=axis)
-        f_ref, S_ref = ss.periodogram(x, fs=2.0, window="hann", axis=axis)
-        assert S.shape == S_ref.shape
-        assert rel_err(S, S_ref) < 1e-10
-
-
-def test_large_prime_lengths(rng):
-    n = 100_003  # prime: RustFFT's Rader / Bluestein paths
-    x = rng.normal(size=n)
-    _, S = gearcore.power_spectrum(x, fs=3.0, window="hann")
-    _, S_ref = ss.periodogram(x, fs=3.0, window="hann")
-    assert rel_err(S, S_ref) < 1e-10
-    _, c = gearcore.power_cepstrum(x)
-    log_s = np.log(np.abs(np.fft.rfft(x - x.mean())) ** 2 / n)
-    log_s[0] = log_s[1]
-    assert rel_err(c, np.fft.irfft(log_s, n)) < 1e-10
-    _, Z = gearcore.zoom_spectrum(x, 3.0, 0.1, 0.2, 333)
-    assert rel_err(Z, ss.zoom_fft(x, [0.1, 0.2], m=333, fs=3.0)) < 1e-10
-
-
-def test_power_spectrum_takes_window_weights_and_integer_input(rng):
-    x = rng.integers(-5, 5, size=300)
-    w = rng.uniform(0.5, 1.0, size=300)
-    _, S = gearcore.power_spectrum(x, window=w)
-    _, S_ref = ss.periodogram(x.astype(float), window=w)
-    assert rel_err(S, S_ref) < 1e-10
-
-
-@settings(max_examples=40, deadline=None)
-@given(
-    n=st.integers(1, 300),
-    extra=st.integers(-100, 100),
-    window=st.sampled_from(["hann", "boxcar", "flattop"]),
-    detrend=st.sampled_from(["constant", "linear", False]),
-    seed=st.integers(0, 2**32 - 1),
-)
-def test_power_spectrum_matches_scipy_for_any_length(n, extra, window, detrend, seed):
-    x = np.random.default_rng(seed).normal(size=n) + 1.0
-    nfft = max(1, n + extra)
-    _, S = gearcore.power_spectrum(x, window=window, detrend=detrend, nfft=nfft)
-    _, S_ref = ss.periodogram(x, window=window, detrend=detrend, nfft=nfft)
-    # n = 1 detrended: zero here, scipy's rounding residue (1e-30) there; judged against the
-    # rounding of a signal of this power.
-    scale = max(np.max(np.abs(S_ref)), 1e-12 * np.mean(x**2))
-    assert np.max(np.abs(S - S_ref)) <= 1e-10 * scale
-
-
-@pytest.mark.parametrize("n, m, endpoint", [(4000, 501, True), (4000, 500, False), (997, 2000, False), (1, 3, False)])
-def test_zoom_spectrum_matches_scipy_zoom_fft(rng, n, m, endpoint):
-    x = rng.normal(size=(2, n))
-    f, Z = gearcore.zoom_spectrum(x, 20_000.0, 176.0, 226.0, m, endpoint=endpoint)
-    Z_ref = ss.zoom_fft(x, [176.0, 226.0], m=m, fs=20_000.0, endpoint=endpoint)
-    np.testing.assert_allclose(f, np.linspace(176.0, 226.0, m, endpoint=endpoint), rtol=1e-15)
-    assert Z.dtype == np.complex128 and Z.shape == Z_ref.shape
-    assert rel_err(Z, Z_ref) < 1e-10
-
-
-def test_zoom_spectrum_equals_the_dft_on_its_bins(rng):
-    # On the FFT's own grid the zoom is the FFT.
-    x = rng.normal(size=1000)
-    f, Z = gearcore.zoom_spectrum(x, 1000.0, 100.0, 200.0, 100)
-    assert rel_err(Z, np.fft.fft(x)[100:200]) < 1e-11
+from tests.signal._helpers import rel_err
 
 
 def test_power_cepstrum_is_the_fft_formula_with_the_dc_bin_excluded(rng):
@@ -286,32 +195,3 @@ def test_cepstral_edit_separates_two_shaft_families(rng):
     np.testing.assert_allclose(fast_after, fast_before, rtol=0.02)
     # Nothing removed: the signal itself.
     np.testing.assert_allclose(gearcore.cepstral_edit(x, fs), x, rtol=0, atol=1e-12)
-
-
-def test_gear_frequencies_of_the_paper():
-    g = gearcore.gear_frequencies(gearcore.GearPair(), 550.0)
-    assert (g.f1, g.f2) == pytest.approx((550 / 60, 550 / 120))
-    assert g.fe == pytest.approx(201.6667, rel=1e-6)
-    assert g.hunting == pytest.approx(g.fe / 44)  # lcm(22, 44) = 44 meshes
-    assert g.periods == pytest.approx((0.10909, 0.21818, 4.9587e-3), rel=1e-4)
-    assert gearcore.gear_frequencies(gearcore.GearPair(z1=21, z2=40), 600.0).hunting == pytest.approx(210.0 / 840)
-
-
-def test_sideband_and_rahmonic_readings_search_around_the_expected_place():
-    f = np.arange(0.0, 400.0, 0.25)
-    S = np.zeros((2, f.size))
-    S[0, np.searchsorted(f, [183.25, 192.5, 201.75, 211.0])] = [1.0, 2.0, 3.0, 4.0]
-    S[1] = 2 * S[0]
-    r = gearcore.sideband_amplitudes(f, S, 201.667, 9.1667, [-2, -1, 0, 1], tolerance=0.5)
-    np.testing.assert_allclose(r.expected, 201.667 + 9.1667 * np.array([-2, -1, 0, 1]))
-    np.testing.assert_array_equal(r.value, [[1, 2, 3, 4], [2, 4, 6, 8]])
-    np.testing.assert_array_equal(r.position[0], [183.25, 192.5, 201.75, 211.0])
-    # A slipping shaft: the k-th rahmonic is k times as far from k T as the first.
-    tau = np.arange(2000) / 1000.0
-    c = np.zeros(2000)
-    c[[101, 202, 303]] = [0.3, 0.2, 0.1]
-    r = gearcore.rahmonic_amplitudes(tau, c, 0.1, 3)
-    np.testing.assert_array_equal(r.value, [0.3, 0.2, 0.1])
-    np.testing.assert_allclose(r.position, [0.101, 0.202, 0.303])
-    assert gearcore.strongest_period(tau, c, 0.05, 0.15) == pytest.approx(0.101)
-    np.testing.assert_allclose(gearcore.order_axis([0.0, 64.5, 129.0], 2.015625), [0.0, 32.0, 64.0])

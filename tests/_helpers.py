@@ -1,0 +1,76 @@
+"""Helpers shared by tests of several concerns: the paper's data set and mesh stiffness rule written out
+independently of the package (docs/theory.md sections 1 and 2), the closed-form free response, and the
+records and child interpreter of the long runs.
+"""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+
+import gearcore
+
+# docs/theory.md section 1, written out independently of the package.
+Z1, Z2 = 22, 44
+MODULE = 2e-3
+ALPHA = math.radians(20.0)
+FACE = 0.02
+RHO = 7800.0
+N1 = 550.0
+K_MAX, K_MIN, EPS = 6e7, 3e7, 1.66
+T_E = 60.0 / (Z1 * N1)
+R1, R2 = MODULE * Z1 / 2 * math.cos(ALPHA), MODULE * Z2 / 2 * math.cos(ALPHA)
+J1 = RHO * math.pi * FACE * (MODULE * Z1 / 2) ** 4 / 2
+J2 = RHO * math.pi * FACE * (MODULE * Z2 / 2) ** 4 / 2
+M_E = J1 * J2 / (J1 * R2**2 + J2 * R1**2)
+K_M = K_MAX * (EPS - 1) + K_MIN * (2 - EPS)
+TORQUE = 20.0
+F = TORQUE / R1
+STATIC = F / K_M
+
+
+# --------------------------------------------------------------------------------------------
+# References
+
+
+def free(x0, v0, w, zeta, t):
+    """Free vibration of x'' + 2 zeta w x' + w^2 x = 0 (zeta < 1) after time t: (x, v)."""
+    s = zeta * w
+    wd = w * math.sqrt(1.0 - zeta * zeta)
+    e = np.exp(-s * t)
+    c, sn = np.cos(wd * t), np.sin(wd * t)
+    return e * (x0 * c + (v0 + s * x0) / wd * sn), e * (v0 * c - (w * w * x0 + s * v0) / wd * sn)
+
+
+def tooth_mult(pinion, wheel):
+    """mult(n) = pinion[n mod Z1] * wheel[n mod Z2] (docs/theory.md section 2) as a function."""
+    return lambda n: pinion[n % len(pinion)] * wheel[n % len(wheel)]
+
+
+def segment_level(j, mult, k_max=K_MAX, k_min=K_MIN):
+    """docs/theory.md section 2: segment 2n is cycle n's double contact, 2n + 1 its single contact."""
+    n = j // 2
+    if j % 2 == 0:
+        return k_max * (mult(n - 1) + mult(n)) / 2  # n - 1 = -1 wraps to tooth Z - 1
+    return k_min * mult(n)
+
+
+def segment_start(j, t_e=None, eps=EPS):
+    t_e = T_E if t_e is None else t_e
+    n = j // 2
+    return (n + (eps - 1) * (j % 2)) * t_e
+
+
+QUANTITIES = ("t", "q", "velocity", "acceleration", "stiffness", "mesh_force")
+TORSIONAL = QUANTITIES + ("theta1", "theta2", "omega1", "omega2")
+CRACK = (gearcore.LocalizedDefect("pinion", 3, 0.3),)
+
+
+def _child(code: str, *args: str) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-c", textwrap.dedent(code), *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
