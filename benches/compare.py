@@ -233,7 +233,7 @@ def welch_cases(quick: bool) -> list[tuple[str, int, dict[str, Optional[Callable
 def matched_accuracy_case(target: float, duration: float = 0.1, fs: float = 20_000.0):
     """The paper's case over `duration`, each method at the cheapest setting whose q is within
     `target` of the static deflection of the exact solution (gearcore's exact propagator, which
-    agrees with solve_ivp at rtol 1e-13 to 1e-10: tests/test_exact.py)."""
+    agrees with solve_ivp at rtol 1e-13 to 1e-10: tests/dynamics/test_exact.py)."""
     static = peers.F / peers.STIFFNESS.mean
     reference = gearcore.simulate(duration=duration, fs=fs, method="exact", discard=0.0).q
     error = lambda q: np.abs(q - reference).max() / static  # noqa: E731

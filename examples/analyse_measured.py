@@ -15,7 +15,7 @@ import numpy as np
 import gearcore
 
 data = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).resolve().parent.parent / "tests" / "data"
-TEETH = 32  # the mesh lines sit at orders 32 k of that shaft (tests/test_spectral_gears.py)
+TEETH = 32  # the mesh lines sit at orders 32 k of that shaft (tests/signal/test_readings.py)
 
 header = f"{'record':10s} {'period':>8s} {'kurtosis':>8s} {'FM0':>6s} {'FM4':>6s} {'NA4':>6s}"
 print(header + f" {'M6A':>7s} {'M8A':>8s} {'ER':>6s}")

@@ -33,7 +33,7 @@ unsafe impl AnyBits for numpy::Complex64 {}
 /// numpy (`numpy.empty`).
 /// Either way the memory holds whatever bytes were there (a freed array's values, or zeros):
 /// every caller's kernel, and every caller of [`empty`], writes every element before the
-/// array reaches a user (tests/test_outputs_written.py), and after an error the array is
+/// array reaches a user (tests/dynamics/test_outputs_written.py), and after an error the array is
 /// dropped unread.
 pub(crate) fn output_array<'py, T: AnyBits, I: IntoDimension>(
     py: Python<'py>,

@@ -124,7 +124,7 @@ impl StridePlan {
         // the Catmull-Rom curves, whose cubics change at every sample, and the error of the
         // interpolation falls as the fourth power of the spacing (3e-9, 3e-11, 2e-12, 2e-13,
         // 2e-14 of the static deflection at 1/4 .. 1/64 in the test below; a cracked tooth
-        // over 0.03 s from the static start, tests/test_smooth_torsional.py, needed 1/64).
+        // over 0.03 s from the static start, tests/dynamics/test_smooth_torsional.py, needed 1/64).
         // At most a stride apart: nodes a block of steps apart, `r >= 1` blocks per stride.
         let q = ((NODE_SPACING / mesh.samples_per_period() / dtau).floor() as u64).min(substeps);
         if q < 1 || substeps < MIN_TABULATED_SUBSTEPS {
