@@ -12,11 +12,6 @@ import pytest
 # gearcore.plot imports pyplot, whose default backend may want a display (none in CI).
 os.environ.setdefault("MPLBACKEND", "Agg")
 
-# The examples of these modules were written for a harness that ran them with numpy and all of
-# gearcore's public names in scope (readings' use power_cepstrum, which the module does not
-# import); they keep that scope until their docstrings import what they use.
-PUBLIC_NAMES_IN_SCOPE = ("gearcore.signal.spectrum", "gearcore.signal.cepstrum", "gearcore.signal.readings")
-
 
 @pytest.fixture(autouse=True)
 def _doctest_scope(request: pytest.FixtureRequest):
@@ -24,14 +19,8 @@ def _doctest_scope(request: pytest.FixtureRequest):
     if test is None:
         yield
         return
-    # numpy as np in every example, as numpy's own doctests have it: io.hdf5 imports np only for
-    # its example, which an unused-import fix would otherwise break.
+    # numpy as np in every example, as numpy's and scipy's own doctests have it.
     test.globs.setdefault("np", np)
-    if any(test.name.startswith(module + ".") for module in PUBLIC_NAMES_IN_SCOPE):
-        import gearcore
-
-        for name in gearcore.__all__:
-            test.globs.setdefault(name, getattr(gearcore, name))
     yield
     # The plot examples leave their figures open; pyplot warns (an error here) past 20 of them.
     if "matplotlib.pyplot" in sys.modules:

@@ -230,6 +230,7 @@ def rahmonic_amplitudes(
 
     >>> x = np.random.default_rng(0).normal(0.0, 0.01, 10_000)
     >>> x[::100] += 1.0
+    >>> from gearcore import power_cepstrum
     >>> tau, c = power_cepstrum(x, fs=1000.0)
     >>> r = rahmonic_amplitudes(tau, c, 0.1, 3)
     >>> r.position.tolist(), np.round(r.value, 2).tolist()
@@ -304,6 +305,7 @@ def strongest_period(tau: Any, c: Any, tau_min: float, tau_max: float) -> float:
     --------
     >>> x = np.random.default_rng(0).normal(0.0, 0.01, 10_000)
     >>> x[::100] += 1.0
+    >>> from gearcore import power_cepstrum
     >>> tau, c = power_cepstrum(x, fs=1000.0)
     >>> round(strongest_period(tau, c, 0.05, 0.15), 4)
     0.1
