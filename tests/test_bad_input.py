@@ -170,6 +170,18 @@ BAD_CALLS = [
     (lambda: pair(v=[1.0]), ValueError, "v"),
     (lambda: pair(c=np.eye(3)), ValueError, "c"),
     (lambda: pair(mesh_direction=np.ones(2), threads=2), ValueError, "threads"),
+    (lambda: sdof(c=np.eye(1)), ValueError, "c"),
+    (lambda: sdof(mesh_direction=np.ones(1)), ValueError, "mesh_direction"),
+    (
+        lambda: gearcore.Case(stiffness=gearcore.FourierStiffness(), defects=[gearcore.LocalizedDefect()]),
+        ValueError,
+        "defects",
+    ),
+    (lambda: gearcore.simulate(stiffness=gearcore.FourierStiffness(), threads=2, duration=0.01), ValueError, "threads"),
+    (lambda: gearcore.simulate(model="torsional", threads=2, duration=0.01), ValueError, "threads"),
+    (lambda: gearcore.simulate(torque=lambda t: -20.0 + 0.0 * t, duration=0.01), ValueError, "torque"),
+    (lambda: gearcore.simulate(duration=0.01, spectrum=gearcore.Welch(nperseg=4096)), ValueError, "nperseg"),
+    (lambda: gearcore.steady_state(gearcore.Case(model="torsional")), ValueError, "model"),
 ]
 
 

@@ -107,6 +107,15 @@ impl Integrator {
             mass.extract::<f64>().ok()
         };
         let (system, dof) = if let Some(m) = scalar {
+            if let Some((name, _)) = [("c", c), ("k", k), ("mesh_direction", mesh_direction)]
+                .into_iter()
+                .find(|(_, given)| given.is_some_and(|x| !x.is_none()))
+            {
+                return Err(to_py_err(GearError::invalid(
+                    name,
+                    "None for the elastic mode (mass a float): its damping and stiffness are the mesh's",
+                )));
+            }
             (System::Elastic { mass: m, damping }, 1)
         } else {
             let m: PyReadonlyArray2<f64> = mass
@@ -115,7 +124,7 @@ impl Integrator {
             let n = m.shape()[0];
             let system = System::Ndof {
                 n,
-                mass: matrix("m", Some(mass), n)?,
+                mass: matrix("mass", Some(mass), n)?,
                 damping: matrix("c", c, n)?,
                 stiffness: matrix("k", k, n)?,
                 mesh: values("mesh_direction", mesh_direction, n)?.map(|d| (d, damping)),
