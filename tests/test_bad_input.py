@@ -182,6 +182,8 @@ BAD_CALLS = [
     (lambda: gearcore.simulate(torque=lambda t: -20.0 + 0.0 * t, duration=0.01), ValueError, "torque"),
     (lambda: gearcore.simulate(duration=0.01, spectrum=gearcore.Welch(nperseg=4096)), ValueError, "nperseg"),
     (lambda: gearcore.steady_state(gearcore.Case(model="torsional")), ValueError, "model"),
+    (lambda: gearcore.Welch(window="hanning?"), ValueError, "window"),
+    (lambda: gearcore.Welch(window=np.ones(4096)), TypeError, "window"),
 ]
 
 

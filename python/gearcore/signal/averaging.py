@@ -36,9 +36,6 @@ from . import _signals
 from ._signals import DetrendSpec, WindowSpec
 from .cepstrum import POWER_FLOOR
 
-#: Windows a :class:`Welch` setting names (periodic, as scipy.signal.get_window gives them).
-WINDOWS = ("hann", "hamming", "blackman", "flattop", "boxcar")
-
 
 def welch(
     x: Any,
@@ -153,8 +150,10 @@ class Welch:
         Samples per segment (>= 2); the frequency resolution is fs / nperseg.
     noverlap : int, optional
         Samples shared by consecutive segments, default nperseg // 2.
-    window : {"hann", "hamming", "blackman", "flattop", "boxcar"}
-        Default "hann", as :func:`welch` and scipy.signal.welch.
+    window : str or (str, float)
+        A window name or ``("kaiser", beta)``, as :func:`welch` takes them (not weights: the
+        settings are stored with a run as JSON). Default "hann", as :func:`welch` and
+        scipy.signal.welch.
     scaling : {"density", "spectrum"}
     signal : str
         The quantity analysed: "q" (default), "acceleration", "velocity", "mesh_force", ...
@@ -176,7 +175,9 @@ class Welch:
             _validate.integer("noverlap", self.noverlap, 0)
             if self.noverlap >= self.nperseg:
                 raise ValueError(f"noverlap: expected a value < nperseg = {self.nperseg}, got {self.noverlap}")
-        _validate.choice("window", self.window, WINDOWS)
+        if not (isinstance(self.window, str) or isinstance(self.window, tuple)):
+            raise TypeError(f"window: expected a window name or ('kaiser', beta), got {type(self.window).__name__}")
+        _signals.window(self.window, self.nperseg)  # the rules of welch(), in one place
         _validate.choice("scaling", self.scaling, ("density", "spectrum"))
         if not isinstance(self.signal, str):
             raise TypeError(f"signal: expected the name of a recorded quantity, got {type(self.signal).__name__}")
