@@ -284,16 +284,14 @@ class ChunkedRun:
         out = None
         if record:
             out = into if into is not None else {name: np.empty(n) for name in self.names}
-        derived = False  # whether the kernel wrote the times and the mesh force too
         if self.model == "elastic":
-            # The kernel writes the record itself, and the rows of a record's times and mesh
-            # force while the chunk is in cache.
+            # The kernel writes the record itself, the mesh force (and the rows of a record's
+            # times, if given) while the chunk is in cache.
             kernel_out = None
             if out is not None:
-                kernel_out = [out["q"], out["velocity"], out["acceleration"], out["stiffness"]]
-                derived = "t" in out
-                if derived:
-                    kernel_out += [out["t"], out["mesh_force"]]
+                kernel_out = [out[name] for name in ("q", "velocity", "acceleration", "stiffness")]
+                # Without a record's rows, the times are left out (empty): the stream has them.
+                kernel_out += [out.get("t", np.empty(0)), out["mesh_force"]]
             self._integrator.advance(
                 n, out=kernel_out, record=record, force=torques / self.r1 if sampled else None, force_first=force_first
             )
@@ -317,10 +315,11 @@ class ChunkedRun:
                 ):
                     np.copyto(out[name], states[:, column])
         self.sample += n
-        if out is None or derived:
+        if out is None or self.model == "elastic":
             return out
-        # mesh_force = k q + (c0 + c1 k) v, in place and in this order, so that any chunking
-        # gives the same bits; c0 = 0 (the proportional law) adds nothing.
+        # mesh_force = k q + (c0 + c1 k) v, in place and in the order the elastic kernel takes
+        # (run::derived_record), so that both models and any chunking give the same bits;
+        # c0 = 0 (the proportional law) adds nothing.
         k, force = out["stiffness"], out["mesh_force"]
         if self._damping.size < n:
             self._damping = np.empty(n)

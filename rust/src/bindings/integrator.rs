@@ -186,8 +186,8 @@ impl Integrator {
     /// none when `record` is false. u, v, a are arrays of n values (elastic) or (n, dof) rows;
     /// k has n values, none when `record_stiffness` is false. `out`, four such arrays
     /// (aligned, C-contiguous, writeable, distinct), is written instead of new ones and
-    /// returned; for the elastic mode, six: then also the samples' times t (s) and the mesh force
-    /// k q + c(k) q' (N), computed while the chunk is in cache. `force`, under a sampled load, holds the samples of the call's interval
+    /// returned; for the elastic mode, six: then also the samples' times t (s; an empty array
+    /// leaves them out) and the mesh force k q + c(k) q' (N), computed while the chunk is in cache. `force`, under a sampled load, holds the samples of the call's interval
     /// (n values or (n, dof) rows) starting with sample index `force_first`.
     #[pyo3(signature = (n, out=None, record=true, record_stiffness=true, force=None, force_first=0))]
     #[allow(clippy::too_many_arguments)]
@@ -298,14 +298,17 @@ impl<'py> OutArrays<'py> {
         wanted.extend([vec![n], vec![n]]);
         let mut borrowed = Vec::with_capacity(out.len());
         for ((array, name), want) in out.iter().zip(names).zip(&wanted) {
-            let shaped = array.shape() == want.as_slice() && array.is_aligned() && array.is_c_contiguous();
+            // The times may be left out (an empty array): a decimated or chunked run has its own.
+            let fits = array.shape() == want.as_slice() || name == "t" && array.shape() == [0];
+            let shaped = fits && array.is_aligned() && array.is_c_contiguous();
             let borrow = if shaped { array.try_readwrite().ok() } else { None };
             let Some(borrow) = borrow else {
                 return Err(to_py_err(GearError::invalid(
                     "out",
                     format!(
-                        "for {name} an aligned contiguous float64 array of shape {want:?}, writeable and not \
+                        "for {name} an aligned contiguous float64 array of shape {want:?}{}, writeable and not \
                          passed twice, got shape {:?}",
+                        if name == "t" { " or (0,)" } else { "" },
                         array.shape()
                     ),
                 )));
