@@ -75,7 +75,7 @@ def record_indicators(result: Any, harmonics: int = HARMONICS) -> dict[str, floa
     if q.size < 2:
         raise ValueError(f"result: expected at least 2 samples, got {q.size}")
     values = {f"q_{name}": value for name, value in waveform_statistics(q).items()}
-    d = q - q.mean()
+    d = q - values["q_mean"]
     fe = result.mesh_frequency
     for k in range(1, harmonics + 1):
         amplitude = 2.0 / q.size * abs(np.sum(d * np.exp(-2j * np.pi * k * fe * t)))
