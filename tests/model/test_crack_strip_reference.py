@@ -11,21 +11,16 @@ on K, i.e. 1 % on K^2 and on the compliance; the tolerance, 1.5 %, is that plus 
 and a margin, and it holds the largest disagreement measured where the factors are right
 (c_NN: 1.23 % at x = 0.1).
 
-Measured: the module's c_NN (Tada's f_t) is within 1.23 % at every x; its c_MM (Tada's f_b as
-coded) is within 0.4 % for x <= 0.1 but 2.1 % to 3.9 % below the FEM for x from 0.2 to 0.6, and
-the Brown-Srawley pure-bending polynomial integrated the same way is within 0.55 % at every x:
-the bending factor in the module is the one that is off. The factors themselves, from the FEM's
-dC/da (``factors`` in the json), say the same point by point: the module's f_b is 1.5 % to 2.3 %
-below the FEM for x from 0.2 to 0.5 (1.1239 against 1.0978 at x = 0.3), Brown-Srawley's within
-0.3 % at every x; the module's f_t is within 0.7 %. Those cases are strict xfails, so that a
-corrected f_b turns them into failures to remove.
+Measured with the module's factors, Brown and Srawley's fits: c_MM within 0.55 % and c_MN within
+0.9 % at every x; c_NN within 1.15 % (the tension fit's 1.12 at x -> 0 against the half plane's
+1.1215 shows at x = 0.05-0.1). The factors themselves, from the FEM's dC/da (``factors`` in the
+json), within 0.3 % (bending) and 0.7 % (tension). The closed form often quoted for Tada's
+bending factor, which the module first used, was 2.1-3.9 % low in c_MM for x >= 0.2.
 """
 
 import json
-import math
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from gearcore.model.crack_compliance import edge_crack_factors, edge_crack_flexibility
@@ -36,10 +31,6 @@ W, L, E = STRIP["width"], STRIP["face_width"], STRIP["young_modulus"]
 XS = REFERENCE["relative_depths"]
 TOLERANCE = 0.015
 
-_BENDING_OFF = (
-    "the module's f_b (Tada, as coded) gives c_MM 2-4 % below the FEM for x >= 0.2; Brown-Srawley is within 0.55 %"
-)
-
 
 def _fem(x):
     return REFERENCE["extrapolated"][str(x)]
@@ -48,24 +39,6 @@ def _fem(x):
 def _module(x):
     c_mm, c_mn, c_nn, _ = edge_crack_flexibility(x * W, W, L, E)
     return c_mm, c_mn, c_nn
-
-
-def _brown_srawley(x):
-    """(c_MM, c_MN, c_NN) from the same energy integral with the Brown-Srawley polynomials
-    (pure bending and tension of the single edge-cracked strip, a / W <= 0.6)."""
-    nodes, weights = np.polynomial.legendre.leggauss(64)
-    s = x * W / 2 * (nodes + 1)
-    ds = x * W / 2 * weights
-    xi = s / W
-    f_b = 1.122 - 1.40 * xi + 7.33 * xi**2 - 13.08 * xi**3 + 14.0 * xi**4
-    f_t = 1.12 - 0.231 * xi + 10.55 * xi**2 - 21.72 * xi**3 + 30.39 * xi**4
-    k_m, k_n = 6 / (L * W**2) * f_b, -1 / (L * W) * f_t
-    weight = 2 * L / E * math.pi * s * ds
-    return np.sum(weight * k_m * k_m), np.sum(weight * k_m * k_n), np.sum(weight * k_n * k_n)
-
-
-def _xfail_where(failing, reason):
-    return [pytest.param(x, marks=pytest.mark.xfail(strict=True, reason=reason)) if x in failing else x for x in XS]
 
 
 def test_reference_is_converged_and_consistent():
@@ -88,9 +61,9 @@ def test_reference_is_converged_and_consistent():
             assert r[key] == pytest.approx(REFERENCE["half_model"]["2"][x][key], rel=2e-4)
 
 
-@pytest.mark.parametrize("x", _xfail_where({0.2, 0.3, 0.4, 0.5, 0.6}, _BENDING_OFF))
+@pytest.mark.parametrize("x", XS)
 def test_bending_compliance(x):
-    assert _module(x)[0] == pytest.approx(_fem(x)["c_MM"], rel=TOLERANCE)
+    assert _module(x)[0] == pytest.approx(_fem(x)["c_MM"], rel=0.006)
 
 
 @pytest.mark.parametrize("x", XS)
@@ -107,28 +80,18 @@ def test_coupling_sign(x):
     assert _module(x)[1] < 0
 
 
-@pytest.mark.parametrize("x", _xfail_where({0.3, 0.4, 0.5}, _BENDING_OFF + " (c_MN: 1.8-2.1 % at x 0.3-0.5)"))
+@pytest.mark.parametrize("x", XS)
 def test_coupling_size(x):
-    assert -_module(x)[1] == pytest.approx(_fem(x)["c_MT"], rel=TOLERANCE)
+    assert -_module(x)[1] == pytest.approx(_fem(x)["c_MT"], rel=0.009)
 
 
-@pytest.mark.parametrize("x", _xfail_where({0.2, 0.3, 0.4, 0.5}, _BENDING_OFF + " (f_b: 1.5-2.3 % low at x 0.2-0.5)"))
+@pytest.mark.parametrize("x", XS)
 def test_bending_factor(x):
     # Tolerance 1 %: the claimed 0.5 % of the fit and the FEM derivative's few 0.1 %
-    # (Brown-Srawley's polynomial is within 0.3 % of it at every x).
+    # (measured within 0.3 % at every x).
     assert edge_crack_factors(x)[0] == pytest.approx(REFERENCE["factors"][str(x)]["F_b"], rel=0.01)
 
 
 @pytest.mark.parametrize("x", XS)
 def test_tension_factor(x):
     assert edge_crack_factors(x)[1] == pytest.approx(REFERENCE["factors"][str(x)]["F_t"], rel=0.01)
-
-
-@pytest.mark.parametrize("x", XS)
-def test_brown_srawley_integral_matches_the_fem(x):
-    # Which handbook fit the FEM supports: the same energy integral with the Brown-Srawley
-    # polynomials. Within 0.6 % for c_MM and -c_MN; c_NN as the module's tolerance (1.15 % at 0.05-0.1).
-    c_mm, c_mn, c_nn = _brown_srawley(x)
-    assert c_mm == pytest.approx(_fem(x)["c_MM"], rel=0.006)
-    assert -c_mn == pytest.approx(_fem(x)["c_MT"], rel=0.009)
-    assert c_nn == pytest.approx(_fem(x)["c_TT"], rel=TOLERANCE)

@@ -49,6 +49,7 @@ from .tooth_geometry import (
 )
 
 ROOTS = ("root_circle", "base_circle", "fillet")
+CRACK_MODELS = ("fracture", "sections")
 
 
 @dataclass(frozen=True)
@@ -101,6 +102,15 @@ class PotentialEnergyStiffness:
         ``"base_circle"`` (Tian 2004) fixes the beam at the base circle and applies the same
         body term there: 12-24 % too stiff. The three bracket elasticity as 0.76-0.88 (base),
         1.07-1.14 (fillet) and 1.31-1.43 (root circle) times the finite-element compliance.
+    crack_model : {"fracture", "sections"}
+        How a :class:`~gearcore.ToothCrack` weakens its tooth
+        (:mod:`gearcore.model.tooth_defects`). Default ``"fracture"``: the crack adds the
+        compliance its stress intensity factors give (the energy it releases, Castigliano),
+        beam and body left whole; it follows elasticity for cracks through 10-50 % of the
+        tooth's thickness (docs/mesh_stiffness.md, section 7). ``"sections"``: the crack
+        thins the beam's sections (Tian 2004, as Chaari, Fakhfakh and Haddar 2009 use it),
+        which leaves the body whole and, past 20 % of the thickness, parts from elasticity
+        (too stiff low on the flank, too soft at the tip).
     samples : int
         Contact positions tabulated over the path (>= 16).
     bore_ratio : float, optional
@@ -123,6 +133,7 @@ class PotentialEnergyStiffness:
     dedendum: float = 1.25
     bore_diameter: Union[None, float, tuple[float, float]] = None
     root: str = "fillet"
+    crack_model: str = "fracture"
     samples: int = 257
     bore_ratio: Optional[float] = None
 
@@ -139,6 +150,7 @@ class PotentialEnergyStiffness:
         _validate.positive("addendum", self.addendum)
         _validate.positive("dedendum", self.dedendum)
         _validate.choice("root", self.root, ROOTS)
+        _validate.choice("crack_model", self.crack_model, CRACK_MODELS)
         _validate.integer("samples", self.samples, 16)
         if self.bore_ratio is not None:
             if self.bore_diameter is not None:
@@ -263,11 +275,14 @@ class PotentialEnergyStiffness:
 
     def components(self, gear: str, s: np.ndarray, defects: Sequence[object] = ()) -> dict[str, np.ndarray]:
         """Compliances (m/N) of one tooth of ``gear`` at contact positions s: ``bending``,
-        ``shear``, ``axial``, ``fillet`` (zero when switched off), with the tooth's geometric
-        defects applied."""
+        ``shear``, ``axial``, ``fillet`` (zero when switched off) and ``crack`` (what its cracks
+        add with ``crack_model="fracture"``, else zero), with the tooth's geometric defects
+        applied."""
         tooth = self.tooth(gear)
         roll = self.rolls(s)[0 if gear == "pinion" else 1]
-        sections = [d.section(tooth) for d in defects if isinstance(d, (ToothCrack, ToothSpall))]
+        fracture = self.crack_model == "fracture"
+        weakening = [d for d in defects if isinstance(d, ToothSpall) or (isinstance(d, ToothCrack) and not fracture)]
+        sections = [d.section(tooth) for d in weakening]
         section = None
         if sections:
 
@@ -276,10 +291,16 @@ class PotentialEnergyStiffness:
                 parts = [f(x, h) for f in sections]
                 return np.min([a for a, _ in parts], axis=0), np.min([i for _, i in parts], axis=0)
 
-        breaks = [x for d in defects if isinstance(d, (ToothCrack, ToothSpall)) for x in d.breaks(tooth)]
+        breaks = [x for d in weakening for x in d.breaks(tooth)]
         bending, shear, axial = beam_compliances(tooth, roll, self.young_modulus, self.poisson, section, breaks)
         fillet = fillet_compliance(tooth, roll, self.young_modulus) if self.fillet_foundation else np.zeros_like(roll)
-        return dict(bending=bending, shear=shear, axial=axial, fillet=fillet)
+        crack = np.zeros_like(roll)
+        if fracture:
+            contact = tooth.contact(roll)
+            for d in defects:
+                if isinstance(d, ToothCrack):
+                    crack = crack + d.compliance(tooth, *contact, self.young_modulus)
+        return dict(bending=bending, shear=shear, axial=axial, fillet=fillet, crack=crack)
 
     def _lost_width(self, gear: str, s: np.ndarray, defects: Sequence[object]) -> np.ndarray:
         tooth = self.tooth(gear)
@@ -357,7 +378,7 @@ class PotentialEnergyStiffness:
         >>> tau, k = model.cycle(200, [crack], cycles=22)
         >>> per_cycle = k.reshape(22, 200).mean(axis=1)
         >>> np.round(per_cycle[2:6] / per_cycle[0], 3)  # tooth 3's pair enters in cycle 3, leaves in 4
-        array([1.   , 0.955, 0.914, 1.   ])
+        array([1.   , 0.936, 0.915, 1.   ])
         """
         points = _validate.integer("points", points, 2)
         cycles = _validate.integer("cycles", cycles, 1)

@@ -2,16 +2,26 @@
 tooth. Each changes the sections or the contact width of one tooth; the energy integrals of
 :mod:`gearcore.model.tooth_geometry` then give its stiffness, so the effect follows from the size.
 
-* :class:`ToothCrack` (Tian 2004; Chaari, Fakhfakh and Haddar 2009): a straight crack of
-  length q (m) from the root of the loaded flank, at ``angle`` nu (degrees) to the centre line.
-  Its tip lies at h_q = h_0 - q sin(nu) from the centre line (h_0 the half-thickness where the
-  crack starts: where the tooth is fixed with a straight root flank, the fillet's upper end with
-  ``root="fillet"``; :attr:`~gearcore.model.tooth_geometry.Tooth.crack_origin`), and the
-  sections below the tip's level are whole. Sections thicker than the tip are taken as limited by the line through the
-  tip parallel to the centre line (Tian's assumption: the material beyond it on the cracked side
-  carries no bending or shear): for h(x) > h_q, A = (h + h_q) L and I = (h + h_q)^3 L / 12,
-  otherwise the intact 2 h L and (2h)^3 L / 12. The axial and fillet terms are left intact, as
-  in both papers. Valid while the tip has not crossed the centre line (h_q >= 0).
+* :class:`ToothCrack`: a straight crack of length q (m) from the root of the loaded flank, at
+  ``angle`` nu (degrees) to the centre line, towards it and the gear's centre. It starts at
+  :attr:`~gearcore.model.tooth_geometry.Tooth.crack_origin` (x_0, h_0): the fillet's upper end
+  with ``root="fillet"``, where the tooth is fixed with a straight root flank; its tip lies at
+  x_q = x_0 - q cos(nu), h_q = h_0 - q sin(nu). Valid while the tip has not crossed the centre
+  line (h_q >= 0). The stiffness model's ``crack_model`` says how it weakens the tooth:
+
+  - ``"fracture"`` (the default): the crack adds the compliance its stress intensity factors
+    give (:mod:`gearcore.model.crack_compliance`), the tooth's beam and body left whole. The
+    cracked section is the one through the tip, normal to the centre line: a strip of the
+    tooth's thickness there, 2 h(x_q), with an edge crack from the loaded flank to the tip,
+    h(x_q) - h_q deep, under the moment, compression and shear the load puts on it. Below the
+    root circle h is the tooth's root half-thickness. Unlike a weakened beam it also softens
+    the tooth for a load low on the flank, where the body, not the beam, yields most, as
+    elasticity does (docs/mesh_stiffness.md, section 7).
+  - ``"sections"`` (Tian 2004; Chaari, Fakhfakh and Haddar 2009): sections thicker than the tip
+    are taken as limited by the line through the tip parallel to the centre line (the material
+    beyond it on the cracked side carries no bending or shear): for h(x) > h_q and x >= x_q,
+    A = (h + h_q) L and I = (h + h_q)^3 L / 12, otherwise the intact 2 h L and (2h)^3 L / 12. The
+    axial and body terms are left intact, as in both papers.
 * :class:`ToothSpall`: a rectangular pit of ``length`` along the line of action (m, from
   ``start``, measured from the pitch point, positive towards the tip), ``width`` across the
   face and ``depth`` into the flank (m). While the contact point is on it, the contact width is
@@ -30,6 +40,7 @@ from typing import Union
 import numpy as np
 
 from .. import _validate
+from .crack_compliance import edge_crack_flexibility
 from .tooth_geometry import Section, Tooth
 
 GEARS = ("pinion", "wheel")
@@ -79,18 +90,9 @@ class ToothCrack:
         h0 = tooth_geometry.crack_origin[1]
         return cls(gear, tooth, 2.0 * h0 * fraction / math.sin(math.radians(angle)), angle)
 
-    def breaks(self, tooth: Tooth) -> tuple[float, ...]:
-        """Centre-line positions x (m) where :meth:`section` jumps: the crack tip's level and,
-        when the tip lies off the centre line, where the thinning flank reaches its height."""
-        x_origin, h_origin = tooth.crack_origin
-        nu = math.radians(self.angle)
-        h_q = max(h_origin - self.depth * math.sin(nu), 0.0)
-        xs, hs = tooth._flank_table
-        beyond = xs > x_origin  # the flank above the origin, thinning towards the tip
-        crossing = np.interp(h_q, hs[beyond][::-1], xs[beyond][::-1]) if hs[beyond][-1] < h_q else xs[-1]
-        return x_origin - self.depth * math.cos(nu), float(crossing)
-
-    def section(self, tooth: Tooth) -> Section:
+    def tip(self, tooth: Tooth) -> tuple[float, float]:
+        """(x, h) of the crack's tip, m: ``depth`` from :attr:`Tooth.crack_origin` at ``angle`` to
+        the centre line, towards it and the gear's centre."""
         x_origin, h_origin = tooth.crack_origin
         nu = math.radians(self.angle)
         h_q = h_origin - self.depth * math.sin(nu)
@@ -99,10 +101,39 @@ class ToothCrack:
                 f"depth: the crack tip crosses the centre line (h_q = {h_q:.3e} m < 0); "
                 f"expected q sin(angle) <= {h_origin:.4e} m"
             )
-        h_q = max(h_q, 0.0)
+        return x_origin - self.depth * math.cos(nu), max(h_q, 0.0)
+
+    def compliance(
+        self, tooth: Tooth, x_c: np.ndarray, h_c: np.ndarray, a1: np.ndarray, young_modulus: float
+    ) -> np.ndarray:
+        """Compliance (m/N) the crack adds along the load at contact points (x_c, h_c, alpha1),
+        by fracture mechanics (:mod:`gearcore.model.crack_compliance`): the section through the
+        crack's tip, normal to the centre line, is a strip of the tooth's thickness there, 2 h,
+        with an edge crack from the loaded flank to the tip, h - h_q deep; the load puts on it
+        the moment (x_c - x_tip) cos a1 - h_c sin a1, the compression sin a1 and the shear
+        cos a1 per newton."""
+        x_tip, h_q = self.tip(tooth)
+        half = float(tooth.profile(np.array(x_tip)))
+        c_mm, c_mn, c_nn, c_vv = edge_crack_flexibility(half - h_q, 2.0 * half, tooth.face_width, young_modulus)
+        moment = (x_c - x_tip) * np.cos(a1) - h_c * np.sin(a1)
+        normal, shear = np.sin(a1), np.cos(a1)
+        return c_mm * moment**2 + 2.0 * c_mn * moment * normal + c_nn * normal**2 + c_vv * shear**2
+
+    def breaks(self, tooth: Tooth) -> tuple[float, ...]:
+        """Centre-line positions x (m) where :meth:`section` jumps: the crack tip's level and,
+        when the tip lies off the centre line, where the thinning flank reaches its height."""
+        x_origin = tooth.crack_origin[0]
+        x_tip, h_q = self.tip(tooth)
+        xs, hs = tooth._flank_table
+        beyond = xs > x_origin  # the flank above the origin, thinning towards the tip
+        crossing = np.interp(h_q, hs[beyond][::-1], xs[beyond][::-1]) if hs[beyond][-1] < h_q else xs[-1]
+        return x_tip, float(crossing)
+
+    def section(self, tooth: Tooth) -> Section:
+        """The weakened sections of ``crack_model="sections"`` (module notes)."""
         # Sections below the tip's level are whole (with a straight root flank the tip lies
         # below the beam's fixed point, so every section of the beam is beyond it).
-        x_tip = x_origin - self.depth * math.cos(nu)
+        x_tip, h_q = self.tip(tooth)
         width = tooth.face_width
 
         def section(x: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
