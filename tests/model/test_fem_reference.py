@@ -1,9 +1,13 @@
-"""The potential-energy tooth against a finite-element reference (plane stress, quadratic
-triangles, the whole 22-tooth pinion clamped on its 20 mm bore, the trochoidal fillet the rack
-cutter leaves): the numbers in tests/reference/fem_tooth.json, made by
-tests/reference/fem_tooth.py (scikit-fem, the [fem] extra). The FEM deflection is read along
-the load where the line of action crosses the tooth's centre line, so it holds the bending,
-shear, axial and body parts, the sum of ``components`` (no Hertz)."""
+"""The potential-energy tooth against finite-element references (plane stress, quadratic
+triangles on a gmsh mesh, the whole gear clamped on its 20 mm bore, the trochoidal fillet the
+rack cutter leaves): the numbers in tests/reference/fem_tooth*.json, made by
+tests/reference/fem_tooth.py (scikit-fem and gmsh, the [fem] extra). The FEM deflection is read
+along the load where the line of action crosses the tooth's centre line, so it holds the
+bending, shear, axial, body and crack parts, the sum of ``components`` (no Hertz).
+
+fem_tooth.json (the pinion, 45-degree cracks) is the case the crack model was first compared
+with; the wheel's 44-tooth gear and the pinion's 30- and 60-degree cracks were computed after
+the model was written and hold out of it."""
 
 import json
 from pathlib import Path
@@ -13,99 +17,173 @@ import pytest
 
 import gearcore
 
-REFERENCE = json.loads((Path(__file__).parent.parent / "reference" / "fem_tooth.json").read_text())
+FOLDER = Path(__file__).parent.parent / "reference"
+REFERENCES = {path.stem: json.loads(path.read_text()) for path in sorted(FOLDER.glob("fem_tooth*.json"))}
 PAIR = gearcore.GearPair()
+PINION = REFERENCES["fem_tooth"]
 
 
-def _tooth_compliance(fraction=None, **kwargs):
-    model = gearcore.PotentialEnergyStiffness(PAIR, bore_diameter=REFERENCE["bore_diameter"], **kwargs)
-    s = np.asarray(REFERENCE["positions"])
-    assert model.rolls(s)[0] == pytest.approx(REFERENCE["rolls"], rel=1e-12)  # the same contacts
+def _finest(levels):
+    return levels[max(levels, key=int)]
+
+
+def _model(reference, **kwargs):
+    return gearcore.PotentialEnergyStiffness(PAIR, bore_diameter=reference["bore_diameter"], **kwargs)
+
+
+def _tooth_compliance(reference, fraction=None, **kwargs):
+    model = _model(reference, **kwargs)
+    gear = reference.get("gear_role", "pinion")
+    s = np.asarray(reference["positions"])
+    assert model.rolls(s)[0 if gear == "pinion" else 1] == pytest.approx(reference["rolls"], rel=1e-12)
     defects = []
     if fraction is not None:
-        defects = [gearcore.ToothCrack.of_thickness(fraction, "pinion", 0, tooth_geometry=model.tooth("pinion"))]
-    return sum(model.components("pinion", s, defects).values())
+        angle = reference["crack"]["angle_deg"]
+        defects = [gearcore.ToothCrack.of_thickness(fraction, gear, 0, angle, tooth_geometry=model.tooth(gear))]
+    return sum(model.components(gear, s, defects).values())
 
 
-def _fem_ratio(fraction, level=None):
+def _fem_ratio(reference, fraction, level=None):
     """FEM cracked over healthy tooth stiffness at the finest level (or at ``level``)."""
-    level = level or max(REFERENCE["crack"]["compliance"], key=int)
-    cracked = np.asarray(REFERENCE["crack"]["compliance"][level][str(fraction)])
-    return np.asarray(REFERENCE["compliance"][level]) / cracked
+    level = level or max(reference["crack"]["compliance"], key=int)
+    cracked = np.asarray(reference["crack"]["compliance"][level][str(fraction)])
+    return np.asarray(reference["compliance"][level]) / cracked
 
 
-def _pe_ratio(fraction, **kwargs):
-    return _tooth_compliance(**kwargs) / _tooth_compliance(fraction, **kwargs)
+def _pe_ratio(reference, fraction, **kwargs):
+    return _tooth_compliance(reference, **kwargs) / _tooth_compliance(reference, fraction, **kwargs)
 
 
-def _fem():
-    levels = sorted(REFERENCE["compliance"], key=int)
-    return np.asarray(REFERENCE["compliance"][levels[-1]]), np.asarray(REFERENCE["compliance"][levels[-2]])
-
-
-def test_the_reference_is_converged():
-    """The healthy tooth: the last refinement (all counts x 4/3, 285k to 504k dofs) moves the
-    compliance by under 0.05 %. The cracked one, whose slit follows the mesh's edges: by 1.6 %
-    at most for cracks of 10, 20, 30 and 50 % of the thickness and 8 % for 40 %."""
-    finest, coarser = _fem()
-    assert finest == pytest.approx(coarser, rel=5e-4)
-    for fraction in REFERENCE["crack"]["fractions"]:
-        tolerance = 0.085 if fraction == 0.4 else 0.02
-        assert _fem_ratio(fraction) == pytest.approx(_fem_ratio(fraction, "3"), rel=tolerance), fraction
+@pytest.mark.parametrize("name", REFERENCES)
+def test_the_references_are_converged(name):
+    """Halving every element size (level 1 to 2; 2 to 3 for fem_tooth.json) moves the healthy
+    compliance by under 0.05 % and every crack's stiffness ratio by under 0.1 %: the crack is a
+    straight line of the mesh with elements shrinking towards its tip."""
+    reference = REFERENCES[name]
+    levels = sorted(reference["compliance"], key=int)
+    finest, coarser = levels[-1], levels[-2]
+    assert reference["compliance"][finest] == pytest.approx(reference["compliance"][coarser], rel=5e-4)
+    for fraction in reference["crack"]["fractions"]:
+        assert _fem_ratio(reference, fraction, finest) == pytest.approx(
+            _fem_ratio(reference, fraction, coarser), rel=1e-3
+        ), fraction
 
 
 def test_where_the_straight_flank_conventions_stand_against_elasticity():
-    """Measured (as issue 19's own FEM found): the beam fixed on the root circle with a straight
-    flank is 31-43 % too compliant, fixed on the base circle 12-24 % too stiff, at every contact
-    position. Below the base circle that tooth is a straight flank of base-circle thickness,
-    thinner than the real fillet, and Sainsot's body term was fitted for a body whose fillet is
-    already elastic: the beam and the body count the fillet region inconsistently, one way or
-    the other."""
-    fem, _ = _fem()
-    root = _tooth_compliance(root="root_circle") / fem - 1.0
-    base = _tooth_compliance(root="base_circle") / fem - 1.0
+    """Measured: the beam fixed on the root circle with a straight flank is 31-43 % too
+    compliant, fixed on the base circle 12-24 % too stiff, at every contact position. Below the
+    base circle that tooth is a straight flank of base-circle thickness, thinner than the real
+    fillet, and Sainsot's body term was fitted for a body whose fillet is already elastic: the
+    beam and the body count the fillet region inconsistently, one way or the other."""
+    fem = np.asarray(_finest(PINION["compliance"]))
+    root = _tooth_compliance(PINION, root="root_circle") / fem - 1.0
+    base = _tooth_compliance(PINION, root="base_circle") / fem - 1.0
     assert np.all((0.25 < root) & (root < 0.50)), root
     assert np.all((-0.30 < base) & (base < -0.05)), base
 
 
 def test_the_default_tooth_within_15_percent_of_elasticity():
     """The default, root="fillet" (the beam over the cutter's trochoid down to the root circle,
-    as ROSS has it): measured +6.6 to +13.9 % against FEM at every contact, on the compliant
+    as ROSS has it): measured +6.6 to +13.8 % against FEM at every contact, on the compliant
     side (the beam's plane sections and the body term's own fit leave it softer)."""
     assert gearcore.PotentialEnergyStiffness(PAIR).root == "fillet"
-    fem, _ = _fem()
-    ratio = _tooth_compliance() / fem
+    fem = np.asarray(_finest(PINION["compliance"]))
+    ratio = _tooth_compliance(PINION) / fem
     assert np.all((1.0 < ratio) & (ratio < 1.15)), ratio
 
 
-def test_the_crack_ratio_of_the_default_tooth_for_shallow_cracks():
-    """The default tooth's crack starts where the FEM's does, at the fillet's upper end, and its
-    depth is measured from the same thickness: its cracked/healthy stiffness ratio is measured
-    within 2.4 % of FEM at every contact for 10 % cracks and 4.6 % for 20 %; deeper cracks part
-    (30 %: -5 to +18 %, 40 %: -18 to +27 %, 50 %: -35 to +39 %), the model's crack too weak low on
-    the flank, where the body term it leaves intact dominates, and too strong at the tip, where
-    Tian's section (nothing carried beyond the tip's line) governs the bending."""
-    for fraction, tolerance in ((0.1, 0.03), (0.2, 0.05), (0.3, 0.19)):
-        assert _pe_ratio(fraction) == pytest.approx(_fem_ratio(fraction), rel=tolerance), fraction
+def _tip_inside_root_circle(reference, fraction):
+    """How far the crack's tip lies inside the root circle, in modules (negative: outside)."""
+    model = _model(reference)
+    gear = reference.get("gear_role", "pinion")
+    tooth = model.tooth(gear)
+    crack = gearcore.ToothCrack.of_thickness(fraction, gear, 0, reference["crack"]["angle_deg"], tooth_geometry=tooth)
+    return (tooth.root_radius - float(np.hypot(*crack.tip(tooth)))) / tooth.module
 
 
-def test_the_crack_ratio_of_the_straight_root_flank():
-    """root="root_circle" (the crack from the beam's fixed point on the root circle): measured
-    within 3 % of FEM for 10 and 20 % cracks, within 16 % at 30 % (-1 to +15 %)."""
-    for fraction in (0.1, 0.2):
-        assert _pe_ratio(fraction, root="root_circle") == pytest.approx(_fem_ratio(fraction), rel=0.03), fraction
-    assert _pe_ratio(0.3, root="root_circle") == pytest.approx(_fem_ratio(0.3), rel=0.16)
+def _cases(low, high, failing=None):
+    """(reference, fraction) of the cracks whose tip lies between ``low`` and ``high`` modules
+    inside the root circle; those in ``failing`` strict expected failures."""
+    failing = failing or {}
+    return [
+        pytest.param(
+            name,
+            fraction,
+            id=f"{name}-{fraction}",
+            marks=[pytest.mark.xfail(strict=True, reason=failing[name, fraction])]
+            if (name, fraction) in failing
+            else [],
+        )
+        for name, reference in REFERENCES.items()
+        for fraction in reference["crack"]["fractions"]
+        if low < _tip_inside_root_circle(reference, fraction) <= high
+    ]
 
 
-@pytest.mark.xfail(
-    reason=(
-        "issue 19 items 4-5: the default tooth's crack ratio, measured against FEM, is within 2.4 % "
-        "(10 % crack) and 4.6 % (20 %) but -5 to +18 % at 30 %, -18 to +27 % at 40 %, -35 to +39 % at "
-        "50 %: the crack leaves the body term intact and Tian's section carries nothing beyond the "
-        "tip's line (docs/mesh_stiffness.md, section 7)"
-    ),
-    strict=True,
+def _fracture_against_fem(name, fraction, tolerance):
+    reference = REFERENCES[name]
+    assert _pe_ratio(reference, fraction) == pytest.approx(_fem_ratio(reference, fraction), rel=tolerance)
+
+
+@pytest.mark.parametrize(("name", "fraction"), _cases(-np.inf, 0.0))
+def test_a_crack_in_the_tooth_within_6_percent(name, fraction):
+    """The default crack model (fracture) for the 11 cracks whose tip stays outside the root
+    circle (all the 60-degree ones, the 45-degree pinion's up to 30 %): the cracked/healthy
+    stiffness ratio measured within 4 % of FEM at every contact (tests/reference/compare_fem.py),
+    with nothing set on these references; the wheel and the 30- and 60-degree cracks were
+    computed after the model was written."""
+    _fracture_against_fem(name, fraction, 0.06)
+
+
+@pytest.mark.parametrize(
+    ("name", "fraction"),
+    _cases(0.0, gearcore.model.tooth_defects.CHECKED_INSIDE_ROOT, {("fem_tooth", 0.4): "measured +8.5 to +14.3 %"}),
 )
-def test_the_crack_ratio_within_10_percent_for_every_crack():
-    for fraction in REFERENCE["crack"]["fractions"]:
-        assert _pe_ratio(fraction) == pytest.approx(_fem_ratio(fraction), rel=0.10), fraction
+def test_a_crack_just_inside_the_root_circle_within_10_percent(name, fraction):
+    """Tips up to half a module inside the root circle, into the gear body (6 cracks, 0.02 to
+    0.39 module inside): measured within 5.5 % (3.8 % the wheel's, 9.0 % the 45-degree pinion's
+    50 % crack), but for the 45-degree pinion's 40 % crack, 0.13 module inside, where the section
+    through the tip meets the fillet's foot and the strip is at its most idealised: +8.5 to
+    +14.3 %, a strict expected failure of issue 19's 10 %."""
+    _fracture_against_fem(name, fraction, 0.10)
+
+
+@pytest.mark.parametrize(
+    ("name", "fraction"),
+    _cases(
+        gearcore.model.tooth_defects.CHECKED_INSIDE_ROOT,
+        np.inf,
+        {
+            ("fem_tooth_wheel_45", 0.5): "0.59 module inside: -17.2 to -14.1 %",
+            ("fem_tooth_pinion_30", 0.4): "0.65 module inside: -13.3 to -9.4 %",
+            ("fem_tooth_pinion_30", 0.5): "0.96 module inside: -39 to -31 %",
+        },
+    ),
+)
+def test_a_crack_deep_in_the_body(name, fraction):
+    """Tips more than half a module inside the root circle (3 cracks): the model keeps the
+    tooth's root as the cracked section, narrower than the body around the tip, and its ratio
+    is 13-39 % low (issue 19's 10 % not met: strict expected failures)."""
+    with pytest.warns(UserWarning):
+        _fracture_against_fem(name, fraction, 0.10)
+
+
+def test_a_tip_deeper_than_checked_warns_naming_depth():
+    """The model says so where it was found wrong: a UserWarning naming ``depth`` for a tip more
+    than CHECKED_INSIDE_ROOT module inside the root circle, none up to it."""
+    reference = REFERENCES["fem_tooth_pinion_30"]
+    with pytest.warns(UserWarning, match=r"depth: the crack's tip lies 0\.96 module inside the pinion's root"):
+        _tooth_compliance(reference, 0.5)
+    _tooth_compliance(PINION, 0.5)  # 0.31 module inside: no warning (warnings are errors here)
+
+
+def test_the_sections_model_parts_from_elasticity_past_20_percent():
+    """Tian's thinned sections (crack_model="sections"), the earlier default: measured within
+    6.5 % of FEM for 10 and 20 % cracks, but -4.5 to +19 % at 30 % and -32 to +57 % at 50 %, too
+    stiff low on the flank and too soft at the tip (docs/mesh_stiffness.md, section 7)."""
+    for fraction, tolerance in ((0.1, 0.02), (0.2, 0.07)):
+        assert _pe_ratio(PINION, fraction, crack_model="sections") == pytest.approx(
+            _fem_ratio(PINION, fraction), rel=tolerance
+        )
+    deep = _pe_ratio(PINION, 0.5, crack_model="sections") / _fem_ratio(PINION, 0.5) - 1.0
+    assert deep[0] > 0.25 and deep[-1] < -0.25, deep

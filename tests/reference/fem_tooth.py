@@ -1,11 +1,15 @@
 """Finite-element reference for the tooth compliance of a spur gear: writes
-tests/reference/fem_tooth.json (the numbers tests/model/test_fem_reference.py compares with).
+tests/reference/fem_tooth*.json (the numbers tests/model/test_fem_reference.py compares with).
 
-    pip install scikit-fem      # the [fem] extra
-    python tests/reference/fem_tooth.py [--quick]
+    pip install scikit-fem gmsh                               # the [fem] extra
+    python tests/reference/fem_tooth.py                       # pinion, 45 deg: fem_tooth.json
+    python tests/reference/fem_tooth.py --gear wheel --levels 1,2     # fem_tooth_wheel_45.json
+    python tests/reference/fem_tooth.py --angle 30 --levels 1,2       # fem_tooth_pinion_30.json
+    python tests/reference/fem_tooth.py --angle 60 --levels 1,2       # fem_tooth_pinion_60.json
 
-The whole gear is modelled in plane stress, clamped on its bore, with quadratic triangles
-(scikit-fem's ElementTriP2). The tooth is the one a standard rack cutter leaves:
+The whole gear (a tooth of ``gearcore.GearPair()``'s pinion or wheel, and all its other
+teeth) is modelled in plane stress, clamped on a 20 mm bore, with quadratic triangles
+(scikit-fem's ElementTriP2) on a gmsh mesh. The tooth is the one a standard rack cutter leaves:
 
 - an involute flank from the form circle to the tip;
 - the trochoidal fillet that the cutter's tip round (radius rho = 0.25 m / (1 - sin alpha),
@@ -13,31 +17,27 @@ The whole gear is modelled in plane stress, clamped on its bore, with quadratic 
   circle, with the parametric transition curve of Chen and Shao 2011;
 - the root circle between the teeth.
 
-The mesh is mapped in polar coordinates: a graded annulus from the bore to the root circle, and
-each tooth as rows of radii whose angular span follows the tooth's profile. It is refined by
-scaling every count, so the convergence can be read from the rows.
-
 A unit force per face width acts at the contact point on the tooth's flank, along the line of
 action (normal to the involute). The deflection is read along the load, at the point where the
 line of action crosses the tooth's centre line. That point is away from the load, so the
 local (Hertzian) indentation is left out, which the potential-energy model adds as its own
 term. The tooth compliance thus contains the bending, shear and axial parts and the body:
-exactly the sum ``bending + shear + axial + fillet`` of
+exactly the sum ``bending + shear + axial + fillet + crack`` of
 ``PotentialEnergyStiffness.components``, for the same tooth and contact.
 
 A crack is a straight slit from the end of the loaded flank's fillet (where it meets the
-involute), at 45 degrees to the centre line, towards the centre line and the body, reaching a
-fraction of the tooth's thickness there (0.5: the centre line), the same measure as
-``ToothCrack.of_thickness``. It is cut into the mesh as the path of element edges closest to the
-straight line, with its nodes doubled, so it has zero width and straightens as the mesh refines.
-Levels 1 to 4 scale every count by 1, 2, 3 and 4; the whole run takes about 8 minutes.
+involute), at ``--angle`` degrees to the centre line, towards it and the body, reaching a
+fraction of the tooth's thickness there across the tooth (0.5: the centre line), the same
+measure as ``ToothCrack.of_thickness``. It is a line of the mesh, its nodes doubled on one side,
+so it has zero width and is exactly straight; the elements shrink towards its tip, where the
+strain is singular (m / 100 at level 1). Level L divides every element size by L, so the
+convergence can be read from the levels. The default run takes about 5 minutes.
 """
 
 from __future__ import annotations
 
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -73,50 +73,119 @@ def profile(z=Z, m=MODULE, alpha=ALPHA, n_fillet=400):
     return dict(rf=rf, ra=ra, rb=rb, r=r[order], t=t[order], r_form=r_form, half_base=half_base)
 
 
-def mesh(geo, level=1, z=Z):
-    """Triangles of the mapped polar mesh: (points 2 x N, triangles 3 x M)."""
+def mesh(geo, level=1, z=Z, crack=None):
+    """Triangles of the whole gear from gmsh, as a skfem MeshTri, and the nodes on the crack.
+
+    The outline is each tooth's two flanks (polylines through the fillet and the involute), its
+    tip land and the root land to the next tooth (arcs), and the bore circle. Element sizes come
+    from a background field: m / (16 level) on the loaded tooth (tooth 0) and the rim under it,
+    m / (2 level) elsewhere; a crack (``crack_segment``) is an embedded line from a node of the
+    flank, with m / (32 level) along it and m / (100 level) at its tip, growing linearly away.
+    Returns (mesh, crack_nodes), the crack's nodes in order from its start (None without one)."""
+    import gmsh
     from skfem import MeshTri
 
-    rf, ra = geo["rf"], geo["ra"]
-    r_int = BORE_DIAMETER / 2
-    half_root = float(np.interp(rf, geo["r"], geo["t"]))
-    n_v, n_u, n_land, n_r = 6 * level, 16 * level, 2 * level, 10 * level
+    r, t, rf, ra, r_form = geo["r"], geo["t"], geo["rf"], geo["ra"], geo["r_form"]
+    fillet = r <= r_form
+    n_fillet, n_involute = 30, 30
+    radii = np.concatenate(
+        [
+            np.interp(np.linspace(0, 1, n_fillet), np.linspace(0, 1, fillet.sum()), r[fillet]),
+            np.linspace(r_form, ra, n_involute + 1)[1:],
+        ]
+    )
+    half = np.interp(radii, r, t)
     pitch = 2 * math.pi / z
-    # Angular positions around the root circle: each tooth's base, then its root land.
-    v = np.linspace(-1.0, 1.0, n_v + 1)
-    land = np.linspace(half_root, pitch - half_root, n_land + 1)[1:-1]
-    theta_ring = np.concatenate([np.concatenate([k * pitch + half_root * v, k * pitch + land]) for k in range(z)])
-    n_ring = theta_ring.size
-    # Annulus rows, graded towards the root circle (where the teeth bend it).
-    s = np.linspace(0.0, 1.0, n_r + 1)
-    radii = r_int + (rf - r_int) * (1 - (1 - s) ** 1.5)
-    pts = [np.column_stack([rr * np.sin(theta_ring), rr * np.cos(theta_ring)]) for rr in radii]
-    tris = []
-    for i in range(n_r):
-        for j in range(n_ring):
-            a, b = i * n_ring + j, i * n_ring + (j + 1) % n_ring
-            c, d = a + n_ring, b + n_ring
-            tris += [(a, b, d), (a, d, c)]
-    offset = (n_r + 1) * n_ring
-    top = n_r * n_ring  # first node of the root-circle row
-    per_tooth = n_v + 1 + land.size
-    # Tooth rows: radii graded towards the root (the fillet) and the tip-side rows uniform.
-    u = np.linspace(0.0, 1.0, n_u + 1)[1:]
-    r_rows = rf + (ra - rf) * (1 - np.cos(u * math.pi / 2)) ** 0.8
-    for k in range(z):
-        base = [top + k * per_tooth + j for j in range(n_v + 1)]
-        half = np.interp(r_rows, geo["r"], geo["t"])
-        rows = [base]
-        for i, (rr, hh) in enumerate(zip(r_rows, half)):
-            th = k * pitch + hh * v
-            pts.append(np.column_stack([rr * np.sin(th), rr * np.cos(th)]))
-            rows.append(list(range(offset + i * (n_v + 1), offset + (i + 1) * (n_v + 1))))
-        offset += n_u * (n_v + 1)
-        for lo, hi in zip(rows, rows[1:]):
-            for j in range(n_v):
-                tris += [(lo[j], lo[j + 1], hi[j + 1]), (lo[j], hi[j + 1], hi[j])]
-    p = np.vstack(pts).T
-    return MeshTri(p, np.array(tris).T)
+    m_ = (ra - rf) / 2.25  # the module
+    h_tooth, h_far = m_ / (16 * level), m_ / (2 * level)
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.model.add("gear")
+        g = gmsh.model.geo
+        centre = g.addPoint(0, 0, 0)
+        flanks, crack_start = [], None
+        for k in range(z):
+            left = [
+                g.addPoint(rr * math.sin(k * pitch - a), rr * math.cos(k * pitch - a), 0) for rr, a in zip(radii, half)
+            ]
+            right = [
+                g.addPoint(rr * math.sin(k * pitch + a), rr * math.cos(k * pitch + a), 0) for rr, a in zip(radii, half)
+            ]
+            flanks.append((left, right[::-1]))
+            if k == 0:
+                crack_start = right[n_fillet - 1]  # the fillet's upper end on the loaded flank
+        lines = []
+        for k, (left, right) in enumerate(flanks):
+            lines += [g.addLine(a, b) for a, b in zip(left, left[1:])]
+            lines.append(g.addCircleArc(left[-1], centre, right[0]))  # tip land
+            lines += [g.addLine(a, b) for a, b in zip(right, right[1:])]
+            lines.append(g.addCircleArc(right[-1], centre, flanks[(k + 1) % z][0][0]))  # root land
+        r_int = BORE_DIAMETER / 2
+        bore = [g.addPoint(r_int * math.sin(a), r_int * math.cos(a), 0) for a in (0, 2 * math.pi / 3, 4 * math.pi / 3)]
+        bore_arcs = [g.addCircleArc(bore[i], centre, bore[(i + 1) % 3]) for i in range(3)]
+        surface = g.addPlaneSurface([g.addCurveLoop(lines), g.addCurveLoop(bore_arcs)])
+        if crack is not None:
+            tip = g.addPoint(crack[1][0], crack[1][1], 0)
+            crack_line = g.addLine(crack_start, tip)
+        g.synchronize()
+        field = gmsh.model.mesh.field
+        box = field.add("Box")
+        for name, value in (
+            ("VIn", h_tooth),
+            ("VOut", h_far),
+            ("XMin", -rf * math.sin(0.75 * pitch)),
+            ("XMax", rf * math.sin(0.75 * pitch)),
+            ("YMin", rf - 3 * m_),
+            ("YMax", ra + m_),
+            ("Thickness", 4 * m_),
+        ):
+            field.setNumber(box, name, value)
+        sizes = [box]
+        if crack is not None:
+            gmsh.model.mesh.embed(1, [crack_line], 2, surface)
+            for entity, kind, smallest, reach in (
+                ([tip], "PointsList", m_ / (100 * level), 4 * m_),
+                ([crack_line], "CurvesList", m_ / (32 * level), 2 * m_),
+            ):
+                distance = field.add("Distance")
+                field.setNumbers(distance, kind, entity)
+                field.setNumber(distance, "Sampling", 400)
+                size = field.add("Threshold")
+                field.setNumber(size, "InField", distance)
+                field.setNumber(size, "SizeMin", smallest)
+                field.setNumber(size, "SizeMax", h_far)
+                field.setNumber(size, "DistMin", 0.0)
+                field.setNumber(size, "DistMax", reach)
+                sizes.append(size)
+        smallest = field.add("Min")
+        field.setNumbers(smallest, "FieldsList", sizes)
+        field.setAsBackgroundMesh(smallest)
+        for name in ("Mesh.MeshSizeExtendFromBoundary", "Mesh.MeshSizeFromPoints", "Mesh.MeshSizeFromCurvature"):
+            gmsh.option.setNumber(name, 0)
+        gmsh.option.setNumber("Mesh.Algorithm", 6)
+        gmsh.model.mesh.generate(2)
+        tags, xyz, _ = gmsh.model.mesh.getNodes()
+        index = np.zeros(int(tags.max()) + 1, dtype=int)
+        index[tags.astype(int)] = np.arange(tags.size)
+        p = xyz.reshape(-1, 3)[:, :2].T
+        _, nodes = gmsh.model.mesh.getElementsByType(2)
+        triangles = index[nodes.astype(int)].reshape(-1, 3).T
+        path = None
+        if crack is not None:
+            on_crack, _, _ = gmsh.model.mesh.getNodes(1, crack_line, includeBoundary=True)
+            path = index[on_crack.astype(int)]
+            path = path[np.argsort(np.hypot(*(p[:, path] - np.asarray(crack[0])[:, None])))]
+    finally:
+        gmsh.finalize()
+    # gmsh orients the triangles either way; skfem wants them counter-clockwise.
+    x = p[:, triangles]
+    clockwise = (x[0, 1] - x[0, 0]) * (x[1, 2] - x[1, 0]) - (x[0, 2] - x[0, 0]) * (x[1, 1] - x[1, 0]) < 0
+    triangles[1:, clockwise] = triangles[2:0:-1, clockwise]
+    used = np.unique(triangles)  # the arcs' centre is a node of no triangle
+    renumber = np.zeros(p.shape[1], dtype=int)
+    renumber[used] = np.arange(used.size)
+    return MeshTri(p[:, used], renumber[triangles]), None if path is None else renumber[path]
 
 
 def crack_segment(geo, fraction, angle=45.0):
@@ -130,59 +199,24 @@ def crack_segment(geo, fraction, angle=45.0):
     return start, start + length * np.array([-math.sin(nu), -math.cos(nu)])
 
 
-def cut(m, segment):
-    """The mesh with a slit along the crack: the path of mesh edges from the flank's node next to
-    the crack's start to the node next to its tip that keeps closest to the straight crack
-    (Dijkstra), with its nodes doubled, all but the tip's, for the elements on one side. A
-    zero-width crack that follows the mesh and straightens as it refines."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import dijkstra
+def slit(m, path, segment):
+    """The mesh with the crack opened: the nodes on it (all but the tip) doubled for the
+    elements on one side of the straight crack, so the crack has zero width and two faces."""
     from skfem import MeshTri
 
-    start, tip = segment
-    p, t = m.p, m.t
+    start, tip = (np.asarray(c) for c in segment)
     axis = tip - start
-    length = float(np.hypot(*axis))
-    axis = axis / length
-
-    def off_line(x):
-        along = np.clip((x - start[:, None]).T @ axis, 0.0, length)
-        nearest = start[:, None] + axis[:, None] * along
-        return np.hypot(*(x - nearest))
-
-    edges = m.facets
-    a, b = p[:, edges[0]], p[:, edges[1]]
-    edge_length = np.hypot(*(b - a))
-    weight = edge_length * (1.0 + 50.0 * (off_line(a) + off_line(b)) / length)
-    graph = coo_matrix((weight, (edges[0], edges[1])), shape=(p.shape[1],) * 2).tocsr()
-    boundary = m.boundary_nodes()
-    first = boundary[np.argmin(np.hypot(*(p[:, boundary] - start[:, None])))]
-    last = int(np.argmin(np.hypot(*(p - tip[:, None]))))
-    _, previous = dijkstra(graph, directed=False, indices=first, return_predecessors=True)
-    path = [last]
-    while path[-1] != first:
-        path.append(int(previous[path[-1]]))
-    path = path[::-1]
-    # Each element touching the path (tip excepted) goes to the side of its nearest path edge.
-    doubled = {node: p.shape[1] + i for i, node in enumerate(path[:-1])}
+    p, t = m.p, m.t.copy()
+    doubled = {int(node): p.shape[1] + i for i, node in enumerate(path[:-1])}
     touching = np.flatnonzero(np.isin(t, path[:-1]).any(axis=0))
-    centroid = p[:, t[:, touching]].mean(axis=1)
-    seg_a, seg_b = p[:, path[:-1]], p[:, path[1:]]
-    d = seg_b - seg_a
-    rel = centroid[:, :, None] - seg_a[:, None, :]
-    frac = np.clip(np.einsum("ijk,ik->jk", rel, d) / np.einsum("ik,ik->k", d, d), 0.0, 1.0)
-    gap = np.hypot(*(rel - frac[None] * d[:, None, :]))
-    k = np.argmin(gap, axis=1)
-    cross = d[0, k] * rel[1, np.arange(len(k)), k] - d[1, k] * rel[0, np.arange(len(k)), k]
-    t = t.copy()
-    for element in touching[cross < 0]:
+    centroid = p[:, t[:, touching]].mean(axis=1) - start[:, None]
+    side = axis[0] * centroid[1] - axis[1] * centroid[0]
+    for element in touching[side < 0]:
         t[:, element] = [doubled.get(int(n), int(n)) for n in t[:, element]]
-    p = np.hstack([p, p[:, path[:-1]]])
-    # A doubled node no element took (a path node with every element on one side) is dropped.
-    return MeshTri(p, t).remove_unused_nodes()
+    return MeshTri(np.hstack([p, p[:, path[:-1]]]), t)
 
 
-def compliance(geo, rolls, level=1, crack=None):
+def compliance(geo, rolls, level=1, crack=None, z=Z):
     """Tooth compliance (m/N, face width WIDTH) of tooth 0 for contacts at roll distances
     ``rolls`` (m) along its line of action from the base tangent point; ``crack``: a
     :func:`crack_segment` cut into the loaded flank's root."""
@@ -190,9 +224,9 @@ def compliance(geo, rolls, level=1, crack=None):
     from skfem import Basis, ElementTriP2, ElementVector, asm
     from skfem.models.elasticity import lame_parameters, linear_elasticity
 
-    m = mesh(geo, level)
+    m, path = mesh(geo, level, z, crack)
     if crack is not None:
-        m = cut(m, crack)
+        m = slit(m, path, crack)
     basis = Basis(m, ElementVector(ElementTriP2()))
     lam, mu = lame_parameters(E, NU)
     lam_plane_stress = 2 * lam * mu / (lam + 2 * mu)
@@ -241,46 +275,58 @@ def _probes(basis, point):
 FRACTIONS = (0.1, 0.2, 0.3, 0.4, 0.5)
 
 
-def main(quick: bool) -> None:
+def main(argv=None) -> None:
+    import argparse
+
     import gearcore
 
-    geo = profile()
-    model = gearcore.PotentialEnergyStiffness(gearcore.GearPair(), bore_diameter=BORE_DIAMETER)
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument(
+        "--gear", choices=("pinion", "wheel"), default="pinion", help="the tooth of GearPair()'s pinion or wheel"
+    )
+    parser.add_argument("--angle", type=float, default=45.0, help="crack angle to the centre line, degrees")
+    parser.add_argument("--levels", default="1,2,3", help="refinement levels, comma-separated")
+    parser.add_argument("--out", help="output file (default fem_tooth.json, or fem_tooth_<gear>_<angle>.json)")
+    args = parser.parse_args(argv)
+    pair = gearcore.GearPair()
+    z = pair.z1 if args.gear == "pinion" else pair.z2
+    geo = profile(z=z)
+    model = gearcore.PotentialEnergyStiffness(pair, bore_diameter=BORE_DIAMETER)
     s = np.linspace(0.0, model.contact_ratio, 5)
-    rolls = model.rolls(s)[0]
-    levels = (1, 2) if quick else (1, 2, 3, 4)
+    rolls = model.rolls(s)[0 if args.gear == "pinion" else 1]
     healthy, cracked = {}, {}
-    for level in levels:
-        c, n = compliance(geo, rolls, level)
+    for level in (int(x) for x in args.levels.split(",")):
+        c, n = compliance(geo, rolls, level, z=z)
         healthy[str(level)] = c
         print(f"level {level}: {n} dofs, compliance " + " ".join(f"{x:.4e}" for x in c), flush=True)
-        if level == 1:
-            continue
         cracked[str(level)] = {}
         for fraction in FRACTIONS:
-            c, _ = compliance(geo, rolls, level, crack_segment(geo, fraction))
+            c, n = compliance(geo, rolls, level, crack_segment(geo, fraction, args.angle), z=z)
             cracked[str(level)][str(fraction)] = c
             ratio = np.array(healthy[str(level)]) / np.array(c)
-            print(f"  crack {fraction}: stiffness ratio " + " ".join(f"{x:.4f}" for x in ratio), flush=True)
+            print(f"  crack {fraction}: {n} dofs, stiffness ratio " + " ".join(f"{x:.4f}" for x in ratio), flush=True)
     record = dict(
-        gear=dict(z=Z, module=MODULE, pressure_angle_deg=20.0, face_width=WIDTH, young_modulus=E, poisson=NU),
+        gear=dict(z=z, module=MODULE, pressure_angle_deg=20.0, face_width=WIDTH, young_modulus=E, poisson=NU),
+        gear_role=args.gear,
         bore_diameter=BORE_DIAMETER,
         positions=s.tolist(),
         rolls=rolls.tolist(),
         compliance=healthy,
         crack=dict(
-            angle_deg=45.0,
-            start=crack_segment(geo, 0.1)[0].tolist(),
+            angle_deg=args.angle,
+            start=crack_segment(geo, 0.1, args.angle)[0].tolist(),
             fractions=list(FRACTIONS),
             compliance=cracked,
         ),
-        note="tooth compliance (m/N) of the 22-tooth pinion, FEM plane stress, P2, clamped bore; "
-        "deflection along the load on the centre line; cracks from the end of the loaded flank's "
-        "fillet at 45 deg, reaching the given fraction of the thickness there; made by "
-        "tests/reference/fem_tooth.py",
+        note=f"tooth compliance (m/N) of the {z}-tooth {args.gear} of GearPair(), FEM plane stress, P2 on a "
+        "gmsh mesh, clamped bore; deflection along the load on the centre line; cracks from the end of the "
+        f"loaded flank's fillet at {args.angle:g} deg, reaching the given fraction of the thickness there; "
+        "made by tests/reference/fem_tooth.py",
     )
-    Path(__file__).with_name("fem_tooth.json").write_text(json.dumps(record, indent=1))
+    default = args.gear == "pinion" and args.angle == 45.0
+    name = "fem_tooth.json" if default else f"fem_tooth_{args.gear}_{args.angle:g}.json"
+    Path(args.out or Path(__file__).with_name(name)).write_text(json.dumps(record, indent=1))
 
 
 if __name__ == "__main__":
-    main("--quick" in sys.argv[1:])
+    main()

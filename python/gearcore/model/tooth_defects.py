@@ -16,7 +16,11 @@ tooth. Each changes the sections or the contact width of one tooth; the energy i
     h(x_q) - h_q deep, under the moment, compression and shear the load puts on it. Below the
     root circle h is the tooth's root half-thickness. Unlike a weakened beam it also softens
     the tooth for a load low on the flank, where the body, not the beam, yields most, as
-    elasticity does (docs/mesh_stiffness.md, section 7).
+    elasticity does: against finite elements within 5.5 % while the tip stays outside the root
+    circle, within 10 % (but one case of 14 %) up to 0.4 module inside it. A tip more than
+    :data:`CHECKED_INSIDE_ROOT` module inside the root circle, where the body around it is wider
+    than the tooth's root and the model overstates the crack, gives a UserWarning naming
+    ``depth`` (docs/mesh_stiffness.md, section 7).
   - ``"sections"`` (Tian 2004; Chaari, Fakhfakh and Haddar 2009): sections thicker than the tip
     are taken as limited by the line through the tip parallel to the centre line (the material
     beyond it on the cracked side carries no bending or shear): for h(x) > h_q and x >= x_q,
@@ -34,6 +38,7 @@ tooth. Each changes the sections or the contact width of one tooth; the energy i
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from typing import Union
 
@@ -44,6 +49,12 @@ from .crack_compliance import edge_crack_flexibility
 from .tooth_geometry import Section, Tooth
 
 GEARS = ("pinion", "wheel")
+
+#: How deep inside the root circle (in modules) a crack's tip may lie where the fracture model
+#: was checked against finite elements: tips outside the root circle within 5.5 %, inside it by
+#: up to 0.39 m within 10 % but for one crack (+14 % at 0.13 m); at 0.59 to 0.96 m inside, its
+#: cracked/healthy stiffness ratio was 13 to 39 % low (docs/mesh_stiffness.md, section 7).
+CHECKED_INSIDE_ROOT = 0.5
 
 
 def _gear_tooth(gear: str, tooth: int) -> None:
@@ -113,6 +124,16 @@ class ToothCrack:
         the moment (x_c - x_tip) cos a1 - h_c sin a1, the compression sin a1 and the shear
         cos a1 per newton."""
         x_tip, h_q = self.tip(tooth)
+        inside = tooth.root_radius - math.hypot(x_tip, h_q)
+        if inside > CHECKED_INSIDE_ROOT * tooth.module:
+            warnings.warn(
+                f"depth: the crack's tip lies {inside / tooth.module:.2f} module inside the {self.gear}'s root "
+                f"circle, in the gear body, beyond the {CHECKED_INSIDE_ROOT} module up to which the fracture "
+                "crack model was checked against finite elements (deeper, it takes the tooth's root for the "
+                "cracked section, narrower than the body, and its stiffness ratio was 13-39 % low)",
+                UserWarning,
+                stacklevel=2,
+            )
         half = float(tooth.profile(np.array(x_tip)))
         c_mm, c_mn, c_nn, c_vv = edge_crack_flexibility(half - h_q, 2.0 * half, tooth.face_width, young_modulus)
         moment = (x_c - x_tip) * np.cos(a1) - h_c * np.sin(a1)

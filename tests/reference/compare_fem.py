@@ -1,0 +1,90 @@
+"""Print the potential-energy tooth against the finite-element references fem_tooth*.json:
+
+    python tests/reference/compare_fem.py [--markdown]
+
+For each reference (a gear and a crack angle) and its five contact positions: the healthy
+tooth compliance, FEM and the default model over it; then for each crack the FEM's cracked over
+healthy stiffness and, for both crack models, the model's ratio over FEM's (range over the
+contacts, %), and, for the fracture model, the compliance the crack adds over FEM's.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import gearcore
+
+
+def rows(reference: dict, markdown: bool = False) -> list[str]:
+    pair = gearcore.GearPair()
+    gear = reference.get("gear_role", "pinion")
+    angle = reference["crack"]["angle_deg"]
+    s = np.asarray(reference["positions"])
+    finest = max(reference["crack"]["compliance"], key=int)
+    fem = np.asarray(reference["compliance"][finest])
+    models = {
+        name: gearcore.PotentialEnergyStiffness(pair, bore_diameter=reference["bore_diameter"], crack_model=name)
+        for name in ("fracture", "sections")
+    }
+    tooth = models["fracture"].tooth(gear)
+
+    def compliance(model, fraction=None):
+        defects = (
+            []
+            if fraction is None
+            else [gearcore.ToothCrack.of_thickness(fraction, gear, 0, angle, tooth_geometry=tooth)]
+        )
+        return sum(model.components(gear, s, defects).values())
+
+    healthy = compliance(models["fracture"])
+    title = f"{reference['gear']['z']}-tooth {gear}, cracks at {angle:g} deg (level {finest})"
+    if markdown:
+        out = [
+            f"{title}; healthy model / FEM " + ", ".join(f"{x:.3f}" for x in healthy / fem) + ":",
+            "",
+            "| crack | FEM ratio at s = " + ", ".join(f"{x:.2f}" for x in s) + " | fracture / FEM | sections / FEM |",
+            "|---|---|---|---|",
+        ]
+    else:
+        out = [
+            title,
+            "  contact s               " + " ".join(f"{x:6.2f}" for x in s),
+            "  healthy FEM, 1e-9 m/N   " + " ".join(f"{x * 1e9:6.3f}" for x in fem),
+            "  default model / FEM     " + " ".join(f"{x:6.3f}" for x in healthy / fem),
+            "  crack  FEM ratio at the contacts        fracture / FEM   added / FEM    sections / FEM",
+        ]
+    for fraction in reference["crack"]["fractions"]:
+        cracked_fem = np.asarray(reference["crack"]["compliance"][finest][str(fraction)])
+        fem_ratio = fem / cracked_fem
+        fracture = healthy / compliance(models["fracture"], fraction) / fem_ratio - 1.0
+        added = (compliance(models["fracture"], fraction) - healthy) / (cracked_fem - fem)
+        sections = healthy / compliance(models["sections"], fraction) / fem_ratio - 1.0
+        if markdown:
+            out.append(
+                f"| {fraction:.1f} | "
+                + " ".join(f"{x:.3f}" for x in fem_ratio)
+                + f" | {100 * fracture.min():+.1f} to {100 * fracture.max():+.1f} %"
+                + f" | {100 * sections.min():+.1f} to {100 * sections.max():+.1f} % |"
+            )
+            continue
+        out.append(
+            f"  {fraction:4.1f}   "
+            + " ".join(f"{x:.3f}" for x in fem_ratio)
+            + f"   {100 * fracture.min():+5.1f}..{100 * fracture.max():+5.1f} %"
+            + f"   {added.min():.2f}..{added.max():.2f}"
+            + f"   {100 * sections.min():+5.1f}..{100 * sections.max():+5.1f} %"
+        )
+    return out
+
+
+def main(markdown: bool) -> None:
+    for path in sorted(Path(__file__).parent.glob("fem_tooth*.json")):
+        print(f"{path.name}: " + "\n".join(rows(json.loads(path.read_text()), markdown)) + "\n")
+
+
+if __name__ == "__main__":
+    main("--markdown" in sys.argv[1:])
