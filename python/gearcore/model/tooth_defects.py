@@ -16,8 +16,8 @@ tooth. Each changes the sections or the contact width of one tooth; the energy i
     h(x_q) - h_q deep, under the moment, compression and shear the load puts on it. Below the
     root circle h is the tooth's root half-thickness. Unlike a weakened beam it also softens
     the tooth for a load low on the flank, where the body, not the beam, yields most, as
-    elasticity does: against finite elements within 5.5 % while the tip stays outside the root
-    circle, within 10 % (but one case of 14 %) up to 0.4 module inside it. A tip more than
+    elasticity does: against finite elements within 4 % while the tip stays outside the root
+    circle, within 9 % (but one case of 14 %) up to 0.4 module inside it. A tip more than
     :data:`CHECKED_INSIDE_ROOT` module inside the root circle, where the body around it is wider
     than the tooth's root and the model overstates the crack, gives a UserWarning naming
     ``depth`` (docs/mesh_stiffness.md, section 7).
@@ -51,8 +51,8 @@ from .tooth_geometry import Section, Tooth
 GEARS = ("pinion", "wheel")
 
 #: How deep inside the root circle (in modules) a crack's tip may lie where the fracture model
-#: was checked against finite elements: tips outside the root circle within 5.5 %, inside it by
-#: up to 0.39 m within 10 % but for one crack (+14 % at 0.13 m); at 0.59 to 0.96 m inside, its
+#: was checked against finite elements: tips outside the root circle within 4 %, inside it by
+#: up to 0.39 m within 9 % but for one crack (+14 % at 0.13 m); at 0.59 to 0.96 m inside, its
 #: cracked/healthy stiffness ratio was 13 to 39 % low (docs/mesh_stiffness.md, section 7).
 CHECKED_INSIDE_ROOT = 0.5
 
