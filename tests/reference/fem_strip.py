@@ -48,6 +48,7 @@ import math
 import time
 from pathlib import Path
 
+import gmsh_mesh  # next to this script, shared with the other reference
 import numpy as np
 
 E, NU, W, L = 1.0, 0.3, 1.0, 1.0
@@ -59,7 +60,6 @@ def mesh(a, h_half, level, full=False):
     strip [-H, H] x [0, W] with the crack (0, 0)-(0, a) an embedded line), and for ``full`` the
     crack's nodes in order from the mouth to the tip."""
     import gmsh
-    from skfem import MeshTri
 
     # The tip's singular field leaves an energy error that scales with h_tip / a: the tip
     # elements are a / 75 for short cracks (a < W / 3), W / 250 for the others.
@@ -98,41 +98,9 @@ def mesh(a, h_half, level, full=False):
             gmsh.option.setNumber(name, 0)
         gmsh.option.setNumber("Mesh.Algorithm", 6)
         gmsh.model.mesh.generate(2)
-        tags, xyz, _ = gmsh.model.mesh.getNodes()
-        index = np.zeros(int(tags.max()) + 1, dtype=int)
-        index[tags.astype(int)] = np.arange(tags.size)
-        p = xyz.reshape(-1, 3)[:, :2].T
-        _, nodes = gmsh.model.mesh.getElementsByType(2)
-        triangles = index[nodes.astype(int)].reshape(-1, 3).T
-        path = None
-        if full:
-            on_crack, _, _ = gmsh.model.mesh.getNodes(1, crack_line, includeBoundary=True)
-            path = index[on_crack.astype(int)]
-            path = path[np.argsort(p[1, path])]
+        return gmsh_mesh.generated(crack_line if full else None, (0.0, 0.0))
     finally:
         gmsh.finalize()
-    # gmsh orients the triangles either way; skfem wants them counter-clockwise.
-    x = p[:, triangles]
-    clockwise = (x[0, 1] - x[0, 0]) * (x[1, 2] - x[1, 0]) - (x[0, 2] - x[0, 0]) * (x[1, 1] - x[1, 0]) < 0
-    triangles[1:, clockwise] = triangles[2:0:-1, clockwise]
-    used = np.unique(triangles)
-    renumber = np.zeros(p.shape[1], dtype=int)
-    renumber[used] = np.arange(used.size)
-    return MeshTri(p[:, used], renumber[triangles]), None if path is None else renumber[path]
-
-
-def slit(m, path):
-    """The mesh with the crack x = 0, 0 <= y < a opened: its nodes but the tip doubled for the
-    elements on the side x > 0, so the crack has zero width and two faces."""
-    from skfem import MeshTri
-
-    p, t = m.p, m.t.copy()
-    doubled = {int(node): p.shape[1] + i for i, node in enumerate(path[:-1])}
-    touching = np.flatnonzero(np.isin(t, path[:-1]).any(axis=0))
-    right = p[0, t[:, touching]].mean(axis=0) > 0
-    for element in touching[right]:
-        t[:, element] = [doubled.get(int(n), int(n)) for n in t[:, element]]
-    return MeshTri(np.hstack([p, p[:, path[:-1]]]), t)
 
 
 def _loads(basis, h_half):
@@ -197,7 +165,7 @@ def full_model(a, h_half, level):
 
     m0, path = mesh(a, h_half, level, full=True)
     out = []
-    for m in (m0, slit(m0, path)):
+    for m in (m0, gmsh_mesh.slit(m0, path, ((0.0, 0.0), (0.0, a)))):
         basis = Basis(m, ElementVector(ElementTriP2()))
         fs = _loads(basis, h_half)
         # Rigid motions: (-H, W) held, and u_y at (H, W); the loads are self-equilibrated, so these

@@ -40,6 +40,7 @@ import json
 import math
 from pathlib import Path
 
+import gmsh_mesh  # next to this script, shared with the other reference
 import numpy as np
 
 E, NU, WIDTH = 2.068e11, 0.3, 0.02
@@ -83,7 +84,6 @@ def mesh(geo, level=1, z=Z, crack=None):
     flank, with m / (32 level) along it and m / (100 level) at its tip, growing linearly away.
     Returns (mesh, crack_nodes), the crack's nodes in order from its start (None without one)."""
     import gmsh
-    from skfem import MeshTri
 
     r, t, rf, ra, r_form = geo["r"], geo["t"], geo["rf"], geo["ra"], geo["r_form"]
     fillet = r <= r_form
@@ -125,6 +125,7 @@ def mesh(geo, level=1, z=Z, crack=None):
         bore = [g.addPoint(r_int * math.sin(a), r_int * math.cos(a), 0) for a in (0, 2 * math.pi / 3, 4 * math.pi / 3)]
         bore_arcs = [g.addCircleArc(bore[i], centre, bore[(i + 1) % 3]) for i in range(3)]
         surface = g.addPlaneSurface([g.addCurveLoop(lines), g.addCurveLoop(bore_arcs)])
+        crack_line = None
         if crack is not None:
             tip = g.addPoint(crack[1][0], crack[1][1], 0)
             crack_line = g.addLine(crack_start, tip)
@@ -165,27 +166,9 @@ def mesh(geo, level=1, z=Z, crack=None):
             gmsh.option.setNumber(name, 0)
         gmsh.option.setNumber("Mesh.Algorithm", 6)
         gmsh.model.mesh.generate(2)
-        tags, xyz, _ = gmsh.model.mesh.getNodes()
-        index = np.zeros(int(tags.max()) + 1, dtype=int)
-        index[tags.astype(int)] = np.arange(tags.size)
-        p = xyz.reshape(-1, 3)[:, :2].T
-        _, nodes = gmsh.model.mesh.getElementsByType(2)
-        triangles = index[nodes.astype(int)].reshape(-1, 3).T
-        path = None
-        if crack is not None:
-            on_crack, _, _ = gmsh.model.mesh.getNodes(1, crack_line, includeBoundary=True)
-            path = index[on_crack.astype(int)]
-            path = path[np.argsort(np.hypot(*(p[:, path] - np.asarray(crack[0])[:, None])))]
+        return gmsh_mesh.generated(crack_line, None if crack is None else crack[0])
     finally:
         gmsh.finalize()
-    # gmsh orients the triangles either way; skfem wants them counter-clockwise.
-    x = p[:, triangles]
-    clockwise = (x[0, 1] - x[0, 0]) * (x[1, 2] - x[1, 0]) - (x[0, 2] - x[0, 0]) * (x[1, 1] - x[1, 0]) < 0
-    triangles[1:, clockwise] = triangles[2:0:-1, clockwise]
-    used = np.unique(triangles)  # the arcs' centre is a node of no triangle
-    renumber = np.zeros(p.shape[1], dtype=int)
-    renumber[used] = np.arange(used.size)
-    return MeshTri(p[:, used], renumber[triangles]), None if path is None else renumber[path]
 
 
 def crack_segment(geo, fraction, angle=45.0):
@@ -199,23 +182,6 @@ def crack_segment(geo, fraction, angle=45.0):
     return start, start + length * np.array([-math.sin(nu), -math.cos(nu)])
 
 
-def slit(m, path, segment):
-    """The mesh with the crack opened: the nodes on it (all but the tip) doubled for the
-    elements on one side of the straight crack, so the crack has zero width and two faces."""
-    from skfem import MeshTri
-
-    start, tip = (np.asarray(c) for c in segment)
-    axis = tip - start
-    p, t = m.p, m.t.copy()
-    doubled = {int(node): p.shape[1] + i for i, node in enumerate(path[:-1])}
-    touching = np.flatnonzero(np.isin(t, path[:-1]).any(axis=0))
-    centroid = p[:, t[:, touching]].mean(axis=1) - start[:, None]
-    side = axis[0] * centroid[1] - axis[1] * centroid[0]
-    for element in touching[side < 0]:
-        t[:, element] = [doubled.get(int(n), int(n)) for n in t[:, element]]
-    return MeshTri(np.hstack([p, p[:, path[:-1]]]), t)
-
-
 def compliance(geo, rolls, level=1, crack=None, z=Z):
     """Tooth compliance (m/N, face width WIDTH) of tooth 0 for contacts at roll distances
     ``rolls`` (m) along its line of action from the base tangent point; ``crack``: a
@@ -226,7 +192,7 @@ def compliance(geo, rolls, level=1, crack=None, z=Z):
 
     m, path = mesh(geo, level, z, crack)
     if crack is not None:
-        m = slit(m, path, crack)
+        m = gmsh_mesh.slit(m, path, crack)
     basis = Basis(m, ElementVector(ElementTriP2()))
     lam, mu = lame_parameters(E, NU)
     lam_plane_stress = 2 * lam * mu / (lam + 2 * mu)
