@@ -141,10 +141,11 @@ def test_a_crack_in_the_tooth_within_6_percent(name, fraction):
 )
 def test_a_crack_just_inside_the_root_circle_within_10_percent(name, fraction):
     """Tips up to half a module inside the root circle, into the gear body (6 cracks, 0.02 to
-    0.39 module inside): measured within 9.0 % (5.5 % the 30-degree pinion's, 3.9 % the wheel's,
-    9.0 % the 45-degree pinion's 50 % crack), but for the 45-degree pinion's 40 % crack, 0.13 module inside, where the section
-    through the tip meets the fillet's foot and the strip is at its most idealised: +8.5 to
-    +14.3 %, a strict expected failure of issue 19's 10 %."""
+    0.39 module inside): measured within 9.0 % (5.5 % the 30-degree pinion's, 3.9 % the
+    wheel's, 9.0 % the 45-degree pinion's 50 % crack), but for the 45-degree pinion's 40 %
+    crack, 0.13 module inside, where the section through the tip meets the fillet's foot and the
+    strip is at its most idealised: +8.5 to +14.3 %, a strict expected failure of issue 19's
+    10 %."""
     _fracture_against_fem(name, fraction, 0.10)
 
 

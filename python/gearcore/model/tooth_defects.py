@@ -1,6 +1,7 @@
 """Geometric tooth defects for the potential-energy stiffness: a root crack, a spall, a missing
-tooth. Each changes the sections or the contact width of one tooth; the energy integrals of
-:mod:`gearcore.model.tooth_geometry` then give its stiffness, so the effect follows from the size.
+tooth. Each changes one tooth (a crack adds its own compliance or thins the sections, a spall
+thins them and narrows the contact); the energy integrals of :mod:`gearcore.model.tooth_geometry`
+then give its stiffness, so the effect follows from the size.
 
 * :class:`ToothCrack`: a straight crack of length q (m) from the root of the loaded flank, at
   ``angle`` nu (degrees) to the centre line, towards it and the gear's centre. It starts at
