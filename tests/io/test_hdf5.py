@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import signal
+import subprocess
 import time
 
 import numpy as np
@@ -56,7 +57,12 @@ def test_ctrl_c_stops_a_run_within_half_a_second_and_leaves_a_readable_file(tmp_
     time.sleep(1.0)  # some chunks into the run
     sent = time.monotonic()
     child.send_signal(signal.SIGINT)
-    out, err = child.communicate(timeout=30)
+    try:
+        out, err = child.communicate(timeout=30)
+    except subprocess.TimeoutExpired:
+        child.kill()  # not left running (and its pipes open) into the next tests
+        out, err = child.communicate()
+        pytest.fail(f"the run did not stop within 30 s of SIGINT; stdout {out!r}, stderr ends {err[-400:]!r}")
     words = out.split()
     assert words[:1] == ["interrupted"], err
     assert float(words[1]) - sent < 0.5
