@@ -37,8 +37,11 @@ def test_hdf5_file_holds_the_record_units_and_parameters(tmp_path):
     assert np.array_equal(loaded.spectrum.pxx, memory.spectrum.pxx)
 
 
+# A process started in the background by a non-interactive shell inherits SIGINT ignored, and
+# Python then installs no KeyboardInterrupt handler: the child restores it, as a terminal has it.
 INTERRUPTED = """
-    import sys, time, gearcore
+    import signal, sys, time, gearcore
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     print("ready", flush=True)
     try:
         gearcore.simulate(duration=36000.0, out=sys.argv[1], progress=True)
