@@ -1,6 +1,6 @@
 """Print the potential-energy tooth against the finite-element references fem_tooth*.json:
 
-    python tests/reference/compare_fem.py [--markdown]
+    python tests/reference/compare_fem.py [--markdown] [--plot docs/crack_ratio_fem.png]
 
 For each reference (a gear and a crack angle) and its five contact positions: the healthy
 tooth compliance, FEM and the default model over it; then for each crack the FEM's cracked over
@@ -81,10 +81,52 @@ def rows(reference: dict, markdown: bool = False) -> list[str]:
     return out
 
 
-def main(markdown: bool) -> None:
-    for path in sorted(Path(__file__).parent.glob("fem_tooth*.json")):
-        print(f"{path.name}: " + "\n".join(rows(json.loads(path.read_text()), markdown)) + "\n")
+def plot(references: dict, out: str) -> None:
+    """One panel per reference: the cracked/healthy stiffness along the path of contact, FEM
+    (markers) against the fracture model (lines) and the sections model (dashed)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    pair = gearcore.GearPair()
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7.5), sharey=True, constrained_layout=True)
+    for ax, reference in zip(axes.flat, references.values()):
+        gear = reference.get("gear_role", "pinion")
+        angle = reference["crack"]["angle_deg"]
+        s = np.asarray(reference["positions"])
+        finest = max(reference["crack"]["compliance"], key=int)
+        fem = np.asarray(reference["compliance"][finest])
+        dense = np.linspace(0.0, s[-1], 60)
+        for color, fraction in zip(plt.cm.viridis(np.linspace(0.0, 0.85, 5)), reference["crack"]["fractions"]):
+            cracked = np.asarray(reference["crack"]["compliance"][finest][str(fraction)])
+            ax.plot(s, fem / cracked, "o", color=color, label=f"{fraction:.0%}")
+            for model_name, style in (("fracture", "-"), ("sections", "--")):
+                model = gearcore.PotentialEnergyStiffness(
+                    pair, bore_diameter=reference["bore_diameter"], crack_model=model_name
+                )
+                crack = gearcore.ToothCrack.of_thickness(fraction, gear, 0, angle, tooth_geometry=model.tooth(gear))
+                healthy = sum(model.components(gear, dense).values())
+                ax.plot(dense, healthy / sum(model.components(gear, dense, [crack]).values()), style, color=color, lw=1)
+        ax.set_title(f"{reference['gear']['z']}-tooth {gear}, cracks at {angle:g} deg", fontsize="medium")
+        ax.set_xlabel("contact position s, mesh periods from the start of contact")
+        ax.grid(alpha=0.3)
+    for ax in axes[:, 0]:
+        ax.set_ylabel("cracked / healthy tooth stiffness")
+    axes[0, 0].legend(title="crack (of the thickness)", fontsize="small", loc="lower left")
+    fig.suptitle("FEM (markers), fracture model (lines, the default), sections model (dashed)")
+    fig.savefig(out, dpi=110)
+
+
+def main(argv: list[str]) -> None:
+    paths = sorted(Path(__file__).parent.glob("fem_tooth*.json"))
+    references = {path.stem: json.loads(path.read_text()) for path in paths}
+    if "--plot" in argv:
+        plot(references, argv[argv.index("--plot") + 1])
+        return
+    for name, reference in references.items():
+        print(f"{name}.json: " + "\n".join(rows(reference, "--markdown" in argv)) + "\n")
 
 
 if __name__ == "__main__":
-    main("--markdown" in sys.argv[1:])
+    main(sys.argv[1:])
