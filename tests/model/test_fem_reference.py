@@ -127,24 +127,31 @@ def _fracture_against_fem(name, fraction, tolerance):
 
 @pytest.mark.parametrize(("name", "fraction"), _cases(-np.inf, 0.0))
 def test_a_crack_in_the_tooth_within_6_percent(name, fraction):
-    """The default crack model (fracture) for the 11 cracks whose tip stays outside the root
-    circle (all the 60-degree ones, the 45-degree pinion's up to 30 %): the cracked/healthy
-    stiffness ratio measured within 4 % of FEM at every contact (tests/reference/compare_fem.py),
-    with nothing set on these references; the wheel and the 30- and 60-degree cracks were
-    computed after the model was written."""
+    """The default crack model (fracture) for the 15 cracks whose tip stays outside the root
+    circle (the pinion's 60-degree ones, the 45-degree pinion's up to 30 %, ...): the
+    cracked/healthy stiffness ratio measured within 4 % of FEM at every contact
+    (tests/reference/compare_fem.py), with nothing set on these references; the wheel and the
+    30- and 60-degree cracks were computed after the model was written."""
     _fracture_against_fem(name, fraction, 0.06)
 
 
 @pytest.mark.parametrize(
     ("name", "fraction"),
-    _cases(0.0, gearcore.model.tooth_defects.CHECKED_INSIDE_ROOT, {("fem_tooth", 0.4): "measured +8.5 to +14.3 %"}),
+    _cases(
+        0.0,
+        gearcore.model.tooth_defects.CHECKED_INSIDE_ROOT,
+        {
+            ("fem_tooth", 0.4): "0.13 module inside: +8.5 to +14.3 %",
+            ("fem_tooth_wheel_60", 0.4): "0.05 module inside: -0.2 to +10.8 %",
+            ("fem_tooth_wheel_60", 0.5): "0.17 module inside: -1.2 to +11.0 %",
+        },
+    ),
 )
 def test_a_crack_just_inside_the_root_circle_within_10_percent(name, fraction):
-    """Tips up to half a module inside the root circle, into the gear body (6 cracks, 0.02 to
-    0.39 module inside): measured within 9.0 % (5.5 % the 30-degree pinion's, 3.9 % the
-    wheel's, 9.0 % the 45-degree pinion's 50 % crack), but for the 45-degree pinion's 40 %
-    crack, 0.13 module inside, where the section through the tip meets the fillet's foot and the
-    strip is at its most idealised: +8.5 to +14.3 %, a strict expected failure of issue 19's
+    """Tips up to half a module inside the root circle, into the gear body (9 cracks, 0.02 to
+    0.39 module inside): 6 measured within 9.0 %; 3 just past the root circle (0.05 to 0.17
+    module), where the section through the tip crosses the fillet's foot and the strip is at
+    its most idealised, +10.8 to +14.3 % (too stiff): strict expected failures of issue 19's
     10 %."""
     _fracture_against_fem(name, fraction, 0.10)
 
@@ -158,13 +165,16 @@ def test_a_crack_just_inside_the_root_circle_within_10_percent(name, fraction):
             ("fem_tooth_wheel_45", 0.5): "0.59 module inside: -17.2 to -14.1 %",
             ("fem_tooth_pinion_30", 0.4): "0.65 module inside: -13.3 to -9.4 %",
             ("fem_tooth_pinion_30", 0.5): "0.96 module inside: -39 to -31 %",
+            ("fem_tooth_wheel_30", 0.4): "0.97 module inside: -26.3 to -22.4 %",
+            ("fem_tooth_wheel_30", 0.5): "1.32 module inside: -49.3 to -45.2 %",
         },
     ),
 )
 def test_a_crack_deep_in_the_body(name, fraction):
-    """Tips more than half a module inside the root circle (3 cracks): the model keeps the
-    tooth's root as the cracked section, narrower than the body around the tip, and its ratio
-    is 13-39 % low (issue 19's 10 % not met: strict expected failures)."""
+    """Tips more than half a module inside the root circle (6 cracks, 0.59 to 1.32 module): the
+    model keeps the tooth's root as the cracked section, narrower than the body around the tip;
+    one ratio within 6.9 % (the wheel's 30 % crack at 30 degrees, 0.63 module inside), the other
+    five 9 to 49 % low (issue 19's 10 % not met: strict expected failures). All warn."""
     with pytest.warns(UserWarning):
         _fracture_against_fem(name, fraction, 0.10)
 

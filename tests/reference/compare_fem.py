@@ -90,7 +90,7 @@ def plot(references: dict, out: str) -> None:
     import matplotlib.pyplot as plt
 
     pair = gearcore.GearPair()
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7.5), sharey=True, constrained_layout=True)
+    fig, axes = plt.subplots(2, 3, figsize=(14, 7.5), sharey=True, constrained_layout=True)
     for ax, reference in zip(axes.flat, references.values()):
         gear = reference.get("gear_role", "pinion")
         angle = reference["crack"]["angle_deg"]

@@ -18,7 +18,8 @@ then give its stiffness, so the effect follows from the size.
     root circle h is the tooth's root half-thickness. Unlike a weakened beam it also softens
     the tooth for a load low on the flank, where the body, not the beam, yields most, as
     elasticity does: against finite elements within 4 % while the tip stays outside the root
-    circle, within 9 % (but one case of 14 %) up to 0.4 module inside it. A tip more than
+    circle, within 9 % up to 0.4 module inside it but for tips just past it (0.05-0.17
+    module inside, where the section crosses the fillet's foot: up to +14 %). A tip more than
     :data:`CHECKED_INSIDE_ROOT` module inside the root circle, where the body around it is wider
     than the tooth's root and the model overstates the crack, gives a UserWarning naming
     ``depth`` (docs/mesh_stiffness.md, section 7).
@@ -53,8 +54,9 @@ GEARS = ("pinion", "wheel")
 
 #: How deep inside the root circle (in modules) a crack's tip may lie where the fracture model
 #: was checked against finite elements: tips outside the root circle within 4 %, inside it by
-#: up to 0.39 m within 9 % but for one crack (+14 % at 0.13 m); at 0.59 to 0.96 m inside, its
-#: cracked/healthy stiffness ratio was 13 to 39 % low (docs/mesh_stiffness.md, section 7).
+#: up to 0.39 m within 9 % but for three just past it (+11 to +14 % at 0.05-0.17 m); at 0.59 to
+#: 1.32 m inside, its cracked/healthy stiffness ratio was 4 to 49 % low, five of six cracks by
+#: more than 9 % (docs/mesh_stiffness.md, section 7).
 CHECKED_INSIDE_ROOT = 0.5
 
 
@@ -131,7 +133,7 @@ class ToothCrack:
                 f"depth: the crack's tip lies {inside / tooth.module:.2f} module inside the {self.gear}'s root "
                 f"circle, in the gear body, beyond the {CHECKED_INSIDE_ROOT} module up to which the fracture "
                 "crack model was checked against finite elements (deeper, it takes the tooth's root for the "
-                "cracked section, narrower than the body, and its stiffness ratio was 13-39 % low)",
+                "cracked section, narrower than the body, and its stiffness ratio was up to 49 % low)",
                 UserWarning,
                 stacklevel=2,
             )
