@@ -19,28 +19,37 @@ import numpy as np
 import gearcore
 
 
-def rows(reference: dict, markdown: bool = False) -> list[str]:
-    pair = gearcore.GearPair()
-    gear = reference.get("gear_role", "pinion")
-    angle = reference["crack"]["angle_deg"]
-    s = np.asarray(reference["positions"])
+def _case(reference: dict) -> tuple[str, float, np.ndarray, str, np.ndarray, dict]:
+    """(gear, crack angle, contact positions, finest level, FEM healthy compliance at it, the
+    two crack models) of a reference."""
     finest = max(reference["crack"]["compliance"], key=int)
-    fem = np.asarray(reference["compliance"][finest])
     models = {
-        name: gearcore.PotentialEnergyStiffness(pair, bore_diameter=reference["bore_diameter"], crack_model=name)
+        name: gearcore.PotentialEnergyStiffness(
+            gearcore.GearPair(), bore_diameter=reference["bore_diameter"], crack_model=name
+        )
         for name in ("fracture", "sections")
     }
-    tooth = models["fracture"].tooth(gear)
+    return (
+        reference.get("gear_role", "pinion"),
+        reference["crack"]["angle_deg"],
+        np.asarray(reference["positions"]),
+        finest,
+        np.asarray(reference["compliance"][finest]),
+        models,
+    )
 
-    def compliance(model, fraction=None):
-        defects = (
-            []
-            if fraction is None
-            else [gearcore.ToothCrack.of_thickness(fraction, gear, 0, angle, tooth_geometry=tooth)]
-        )
-        return sum(model.components(gear, s, defects).values())
 
-    healthy = compliance(models["fracture"])
+def _compliance(model, gear: str, s: np.ndarray, angle: float, fraction=None) -> np.ndarray:
+    """The model's tooth compliance (m/N) at positions s, healthy or with a crack of ``fraction``."""
+    defects = []
+    if fraction is not None:
+        defects = [gearcore.ToothCrack.of_thickness(fraction, gear, 0, angle, tooth_geometry=model.tooth(gear))]
+    return sum(model.components(gear, s, defects).values())
+
+
+def rows(reference: dict, markdown: bool = False) -> list[str]:
+    gear, angle, s, finest, fem, models = _case(reference)
+    healthy = _compliance(models["fracture"], gear, s, angle)
     title = f"{reference['gear']['z']}-tooth {gear}, cracks at {angle:g} deg (level {finest})"
     if markdown:
         out = [
@@ -60,9 +69,10 @@ def rows(reference: dict, markdown: bool = False) -> list[str]:
     for fraction in reference["crack"]["fractions"]:
         cracked_fem = np.asarray(reference["crack"]["compliance"][finest][str(fraction)])
         fem_ratio = fem / cracked_fem
-        fracture = healthy / compliance(models["fracture"], fraction) / fem_ratio - 1.0
-        added = (compliance(models["fracture"], fraction) - healthy) / (cracked_fem - fem)
-        sections = healthy / compliance(models["sections"], fraction) / fem_ratio - 1.0
+        cracked = _compliance(models["fracture"], gear, s, angle, fraction)
+        fracture = healthy / cracked / fem_ratio - 1.0
+        added = (cracked - healthy) / (cracked_fem - fem)
+        sections = healthy / _compliance(models["sections"], gear, s, angle, fraction) / fem_ratio - 1.0
         if markdown:
             out.append(
                 f"| {fraction:.1f} | "
@@ -89,25 +99,17 @@ def plot(references: dict, out: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    pair = gearcore.GearPair()
     fig, axes = plt.subplots(2, 3, figsize=(14, 7.5), sharey=True, constrained_layout=True)
     for ax, reference in zip(axes.flat, references.values()):
-        gear = reference.get("gear_role", "pinion")
-        angle = reference["crack"]["angle_deg"]
-        s = np.asarray(reference["positions"])
-        finest = max(reference["crack"]["compliance"], key=int)
-        fem = np.asarray(reference["compliance"][finest])
+        gear, angle, s, finest, fem, models = _case(reference)
         dense = np.linspace(0.0, s[-1], 60)
+        healthy = {name: _compliance(model, gear, dense, angle) for name, model in models.items()}
         for color, fraction in zip(plt.cm.viridis(np.linspace(0.0, 0.85, 5)), reference["crack"]["fractions"]):
             cracked = np.asarray(reference["crack"]["compliance"][finest][str(fraction)])
             ax.plot(s, fem / cracked, "o", color=color, label=f"{fraction:.0%}")
-            for model_name, style in (("fracture", "-"), ("sections", "--")):
-                model = gearcore.PotentialEnergyStiffness(
-                    pair, bore_diameter=reference["bore_diameter"], crack_model=model_name
-                )
-                crack = gearcore.ToothCrack.of_thickness(fraction, gear, 0, angle, tooth_geometry=model.tooth(gear))
-                healthy = sum(model.components(gear, dense).values())
-                ax.plot(dense, healthy / sum(model.components(gear, dense, [crack]).values()), style, color=color, lw=1)
+            for name, style in (("fracture", "-"), ("sections", "--")):
+                ratio = healthy[name] / _compliance(models[name], gear, dense, angle, fraction)
+                ax.plot(dense, ratio, style, color=color, lw=1)
         ax.set_title(f"{reference['gear']['z']}-tooth {gear}, cracks at {angle:g} deg", fontsize="medium")
         ax.set_xlabel("contact position s, mesh periods from the start of contact")
         ax.grid(alpha=0.3)

@@ -6,6 +6,8 @@ tests/reference/fem_tooth*.json (the numbers tests/model/test_fem_reference.py c
     python tests/reference/fem_tooth.py --gear wheel --levels 1,2     # fem_tooth_wheel_45.json
     python tests/reference/fem_tooth.py --angle 30 --levels 1,2       # fem_tooth_pinion_30.json
     python tests/reference/fem_tooth.py --angle 60 --levels 1,2       # fem_tooth_pinion_60.json
+    python tests/reference/fem_tooth.py --gear wheel --angle 30 --levels 1,2   # fem_tooth_wheel_30.json
+    python tests/reference/fem_tooth.py --gear wheel --angle 60 --levels 1,2   # fem_tooth_wheel_60.json
 
 The whole gear (a tooth of ``gearcore.GearPair()``'s pinion or wheel, and all its other
 teeth) is modelled in plane stress, clamped on a 20 mm bore, with quadratic triangles
@@ -96,8 +98,7 @@ def mesh(geo, level=1, z=Z, crack=None):
     )
     half = np.interp(radii, r, t)
     pitch = 2 * math.pi / z
-    m_ = (ra - rf) / 2.25  # the module
-    h_tooth, h_far = m_ / (16 * level), m_ / (2 * level)
+    h_tooth, h_far = MODULE / (16 * level), MODULE / (2 * level)
     gmsh.initialize()
     try:
         gmsh.option.setNumber("General.Terminal", 0)
@@ -137,17 +138,17 @@ def mesh(geo, level=1, z=Z, crack=None):
             ("VOut", h_far),
             ("XMin", -rf * math.sin(0.75 * pitch)),
             ("XMax", rf * math.sin(0.75 * pitch)),
-            ("YMin", rf - 3 * m_),
-            ("YMax", ra + m_),
-            ("Thickness", 4 * m_),
+            ("YMin", rf - 3 * MODULE),
+            ("YMax", ra + MODULE),
+            ("Thickness", 4 * MODULE),
         ):
             field.setNumber(box, name, value)
         sizes = [box]
         if crack is not None:
             gmsh.model.mesh.embed(1, [crack_line], 2, surface)
             for entity, kind, smallest, reach in (
-                ([tip], "PointsList", m_ / (100 * level), 4 * m_),
-                ([crack_line], "CurvesList", m_ / (32 * level), 2 * m_),
+                ([tip], "PointsList", MODULE / (100 * level), 4 * MODULE),
+                ([crack_line], "CurvesList", MODULE / (32 * level), 2 * MODULE),
             ):
                 distance = field.add("Distance")
                 field.setNumbers(distance, kind, entity)
