@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import gearcore
-from gearcore.model.tooth_geometry import FIT_DOMAIN, fit_variables
+from gearcore.model.tooth_geometry import FIT_DOMAIN, Tooth, fit_variables
 from tests._helpers import ross_gear_modules
 
 PAIR = gearcore.GearPair()  # 22/44, m = 2 mm: root radii 19.5 mm and 41.5 mm
@@ -129,6 +129,51 @@ def test_the_fillet_convention_follows_the_cutters_trochoid():
     assert np.all(np.diff(x) > 0) and tooth.start[:2] == (x[0], h[0])
     # The trochoid widens towards the root: thicker than the straight flank of the base circle.
     assert tooth.start[1] > gearcore.PotentialEnergyStiffness(PAIR, root="root_circle").tooth("pinion").start[1]
+
+
+def _iso_critical_thickness(z, alpha, dedendum, rho):
+    """s_Fn / m of ISO 6336-3:2006 (method B, external gear, no profile shift, no protuberance):
+    the root chord between the 30-degree tangents, from the basic rack's h_fP / m = dedendum and
+    rho_fP / m = rho, by the standard's fixed-point iteration for theta."""
+    e = math.pi / 4 - dedendum * math.tan(alpha) - (1 - math.sin(alpha)) * rho / math.cos(alpha)
+    g = rho - dedendum
+    h = 2 / z * (math.pi / 2 - e) - math.pi / 3
+    theta = math.pi / 6
+    for _ in range(200):
+        theta = 2 * g / z * math.tan(theta) - h
+    return z * math.sin(math.pi / 3 - theta) + math.sqrt(3) * (g / math.cos(theta) - rho)
+
+
+@pytest.mark.parametrize(
+    "z, alpha, dedendum", [(18, 20, 1.25), (22, 20, 1.25), (44, 20, 1.25), (90, 20, 1.25), (30, 25, 1.35)]
+)
+def test_the_critical_section_is_iso_6336s(z, alpha, dedendum):
+    """The fillet point whose tangent is inclined 30 degrees to the centre line, found on the
+    trochoid table, gives ISO 6336-3's root chord s_Fn (its own closed form) within 1e-4."""
+    alpha = math.radians(alpha)
+    tooth = Tooth(z, 2e-3, alpha, 0.02, dedendum=dedendum, root="fillet")
+    rho = (dedendum - 1.0) / (1.0 - math.sin(alpha))
+    x, h = tooth.critical_section
+    assert 2 * h / tooth.module == pytest.approx(_iso_critical_thickness(z, alpha, dedendum, rho), rel=1e-4)
+    assert h == pytest.approx(float(tooth.profile(np.array(x))), rel=1e-6)
+
+
+def test_the_outline_leaves_the_fillet_along_its_30_degree_tangent():
+    """Above the critical section the outline is the tooth's profile; below it, into the body,
+    the tangent line, continuous there and widening by tan 30 degrees per metre of depth; with a
+    straight root flank it is the profile."""
+    tooth = gearcore.PotentialEnergyStiffness(PAIR).tooth("pinion")
+    x_c, h_c = tooth.critical_section
+    above = np.linspace(x_c, tooth.crack_origin[0], 7)
+    np.testing.assert_array_equal(tooth.outline(above), tooth.profile(above))
+    below = x_c - np.array([1e-9, 1e-4, 1e-3, 4e-3])
+    np.testing.assert_allclose(tooth.outline(below), h_c + (x_c - below) / math.sqrt(3.0), rtol=1e-12)
+    # The fillet's foot lies outside the tangent: the outline leaves it unloaded.
+    foot = np.linspace(tooth.start[0], x_c, 9)[1:-1]
+    assert np.all(tooth.outline(foot) < tooth.profile(foot))
+    straight = gearcore.PotentialEnergyStiffness(PAIR, root="root_circle").tooth("pinion")
+    xs = np.linspace(straight.start[0] - 2e-3, straight.start[0] + 2e-3, 9)
+    np.testing.assert_array_equal(straight.outline(xs), straight.profile(xs))
 
 
 @pytest.mark.slow

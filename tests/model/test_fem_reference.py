@@ -7,7 +7,8 @@ bending, shear, axial, body and crack parts, the sum of ``components`` (no Hertz
 
 fem_tooth.json (the pinion, 45-degree cracks) is the case the crack model was first compared
 with; the wheel's 44-tooth gear and the pinion's 30- and 60-degree cracks were computed after
-the model was written and hold out of it."""
+that model was written, and the pinion's 35-degree and the wheel's 50-degree cracks after the
+strip was bounded by the critical section's tangents (held out of both)."""
 
 import json
 from pathlib import Path
@@ -127,32 +128,20 @@ def _fracture_against_fem(name, fraction, tolerance):
 
 @pytest.mark.parametrize(("name", "fraction"), _cases(-np.inf, 0.0))
 def test_a_crack_in_the_tooth_within_6_percent(name, fraction):
-    """The default crack model (fracture) for the 15 cracks whose tip stays outside the root
+    """The default crack model (fracture) for the 19 cracks whose tip stays outside the root
     circle (the pinion's 60-degree ones, the 45-degree pinion's up to 30 %, ...): the
-    cracked/healthy stiffness ratio measured within 4 % of FEM at every contact
-    (tests/reference/compare_fem.py), with nothing set on these references; the wheel and the
-    30- and 60-degree cracks were computed after the model was written."""
+    cracked/healthy stiffness ratio measured within 4.6 % of FEM at every contact
+    (tests/reference/compare_fem.py), with nothing set on these references."""
     _fracture_against_fem(name, fraction, 0.06)
 
 
-@pytest.mark.parametrize(
-    ("name", "fraction"),
-    _cases(
-        0.0,
-        gearcore.model.tooth_defects.CHECKED_INSIDE_ROOT,
-        {
-            ("fem_tooth", 0.4): "0.13 module inside: +8.5 to +14.3 %",
-            ("fem_tooth_wheel_60", 0.4): "0.05 module inside: -0.2 to +10.8 %",
-            ("fem_tooth_wheel_60", 0.5): "0.17 module inside: -1.2 to +11.0 %",
-        },
-    ),
-)
+@pytest.mark.parametrize("name, fraction", _cases(0.0, gearcore.model.tooth_defects.CHECKED_INSIDE_ROOT))
 def test_a_crack_just_inside_the_root_circle_within_10_percent(name, fraction):
-    """Tips up to half a module inside the root circle, into the gear body (9 cracks, 0.02 to
-    0.39 module inside): 6 measured within 9.0 %; 3 just past the root circle (0.05 to 0.17
-    module), where the section through the tip crosses the fillet's foot and the strip is at
-    its most idealised, +10.8 to +14.3 % (too stiff): strict expected failures of issue 19's
-    10 %."""
+    """Tips up to half a module inside the root circle, into the gear body (14 cracks, 0.02 to
+    0.44 module inside): measured within 9.2 % (the wheel's 50 % crack at 50 degrees), the
+    others within 6.0 %. The strip through the tip is bounded by the 30-degree tangents of the
+    root's critical section: the fillet's foot outside them carries little, as in the FEM (with
+    the real outline the three just past the root circle were 11-14 % too stiff)."""
     _fracture_against_fem(name, fraction, 0.10)
 
 
@@ -162,19 +151,20 @@ def test_a_crack_just_inside_the_root_circle_within_10_percent(name, fraction):
         gearcore.model.tooth_defects.CHECKED_INSIDE_ROOT,
         np.inf,
         {
-            ("fem_tooth_wheel_45", 0.5): "0.59 module inside: -17.2 to -14.1 %",
-            ("fem_tooth_pinion_30", 0.4): "0.65 module inside: -13.3 to -9.4 %",
-            ("fem_tooth_pinion_30", 0.5): "0.96 module inside: -39 to -31 %",
-            ("fem_tooth_wheel_30", 0.4): "0.97 module inside: -26.3 to -22.4 %",
-            ("fem_tooth_wheel_30", 0.5): "1.32 module inside: -49.3 to -45.2 %",
+            ("fem_tooth_wheel_45", 0.5): "0.59 module inside: -12.1 to -6.9 %",
+            ("fem_tooth_pinion_35", 0.5): "0.69 module inside: -13.4 to -4.0 %",
+            ("fem_tooth_pinion_30", 0.5): "0.96 module inside: -20.0 to -7.7 %",
+            ("fem_tooth_wheel_30", 0.4): "0.97 module inside: -13.2 to -8.8 %",
+            ("fem_tooth_wheel_30", 0.5): "1.32 module inside: -25.0 to -16.6 %",
         },
     ),
 )
 def test_a_crack_deep_in_the_body(name, fraction):
-    """Tips more than half a module inside the root circle (6 cracks, 0.59 to 1.32 module): the
-    model keeps the tooth's root as the cracked section, narrower than the body around the tip;
-    one ratio within 6.9 % (the wheel's 30 % crack at 30 degrees, 0.63 module inside), the other
-    five 9 to 49 % low (issue 19's 10 % not met: strict expected failures). All warn."""
+    """Tips more than half a module inside the root circle (7 cracks, 0.59 to 1.32 module): the
+    strip through the tip, widening along the 30-degree tangents, stays narrower than the body
+    the FEM has around the tip. Two within 6.9 % (0.63 and 0.65 module inside), the five whose
+    tip reaches the centre line or lies a module deep 7 to 25 % low (issue 19's 10 % not met:
+    strict expected failures). All warn."""
     with pytest.warns(UserWarning):
         _fracture_against_fem(name, fraction, 0.10)
 

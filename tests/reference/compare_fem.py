@@ -99,7 +99,8 @@ def plot(references: dict, out: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, 3, figsize=(14, 7.5), sharey=True, constrained_layout=True)
+    columns = -(-len(references) // 2)
+    fig, axes = plt.subplots(2, columns, figsize=(4.7 * columns, 7.5), sharey=True, constrained_layout=True)
     for ax, reference in zip(axes.flat, references.values()):
         gear, angle, s, finest, fem, models = _case(reference)
         dense = np.linspace(0.0, s[-1], 60)

@@ -106,10 +106,11 @@ class PotentialEnergyStiffness:
         How a :class:`~gearcore.ToothCrack` weakens its tooth
         (:mod:`gearcore.model.tooth_defects`). Default ``"fracture"``: the crack adds the
         compliance its stress intensity factors give (the energy it releases, Castigliano),
-        beam and body left whole. Against finite elements of the cracked gear its
-        cracked/healthy ratio is within 4 % while the crack's tip stays outside the root
-        circle, and parts as the tip goes deeper into the gear body (a warning past half a
-        module; docs/mesh_stiffness.md, section 7). ``"sections"``: the crack
+        beam and body left whole. Against finite elements of the cracked gear (40 cracks of
+        10-50 % of the thickness at 30-60 degrees, both gears) its cracked/healthy ratio is
+        within 4.6 % while the crack's tip stays outside the root circle, within 9.2 % up to
+        half a module inside it, and parts as the tip goes deeper into the gear body (a
+        warning past half a module; docs/mesh_stiffness.md, section 7). ``"sections"``: the crack
         thins the beam's sections (Tian 2004, as Chaari, Fakhfakh and Haddar 2009 use it),
         which leaves the body whole and, past 20 % of the thickness, parts from elasticity
         (too stiff low on the flank, too soft at the tip).
@@ -380,7 +381,7 @@ class PotentialEnergyStiffness:
         >>> tau, k = model.cycle(200, [crack], cycles=22)
         >>> per_cycle = k.reshape(22, 200).mean(axis=1)
         >>> np.round(per_cycle[2:6] / per_cycle[0], 3)  # tooth 3's pair enters in cycle 3, leaves in 4
-        array([1.   , 0.935, 0.912, 1.   ])
+        array([1.   , 0.934, 0.911, 1.   ])
         """
         points = _validate.integer("points", points, 2)
         cycles = _validate.integer("cycles", cycles, 1)

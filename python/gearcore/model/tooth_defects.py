@@ -13,16 +13,18 @@ then give its stiffness, so the effect follows from the size.
   - ``"fracture"`` (the default): the crack adds the compliance its stress intensity factors
     give (:mod:`gearcore.model.crack_compliance`), the tooth's beam and body left whole. The
     cracked section is the one through the tip, normal to the centre line: a strip of the
-    tooth's thickness there, 2 h(x_q), with an edge crack from the loaded flank to the tip,
-    h(x_q) - h_q deep, under the moment, compression and shear the load puts on it. Below the
-    root circle h is the tooth's root half-thickness. Unlike a weakened beam it also softens
+    width of the tooth's load-carrying outline there, 2 h(x_q) with h from
+    :meth:`~gearcore.model.tooth_geometry.Tooth.outline` (the profile down to the root's
+    critical section, ISO 6336-3's 30-degree tangent point, then the tangent on into the
+    body), with an edge crack from the loaded side to the tip, h(x_q) - h_q deep, under the
+    moment, compression and shear the load puts on it. Unlike a weakened beam it also softens
     the tooth for a load low on the flank, where the body, not the beam, yields most, as
-    elasticity does: against finite elements within 4 % while the tip stays outside the root
-    circle, within 9 % up to 0.4 module inside it but for tips just past it (0.05-0.17
-    module inside, where the section crosses the fillet's foot: up to +14 %). A tip more than
-    :data:`CHECKED_INSIDE_ROOT` module inside the root circle, where the body around it is wider
-    than the tooth's root and the model overstates the crack, gives a UserWarning naming
-    ``depth`` (docs/mesh_stiffness.md, section 7).
+    elasticity does: against finite elements of 40 cracks, within 4.6 % while the tip stays
+    outside the root circle and within 9.2 % up to half a module inside it. A tip more than
+    :data:`CHECKED_INSIDE_ROOT` module inside the root circle, where the strip is narrower
+    than the body around it and the model overstates the crack (up to 25 % low in the
+    stiffness ratio), gives a UserWarning naming ``depth`` (docs/mesh_stiffness.md,
+    section 7).
   - ``"sections"`` (Tian 2004; Chaari, Fakhfakh and Haddar 2009): sections thicker than the tip
     are taken as limited by the line through the tip parallel to the centre line (the material
     beyond it on the cracked side carries no bending or shear): for h(x) > h_q and x >= x_q,
@@ -53,10 +55,9 @@ from .tooth_geometry import Section, Tooth
 GEARS = ("pinion", "wheel")
 
 #: How deep inside the root circle (in modules) a crack's tip may lie where the fracture model
-#: was checked against finite elements: tips outside the root circle within 4 %, inside it by
-#: up to 0.39 m within 9 % but for three just past it (+11 to +14 % at 0.05-0.17 m); at 0.59 to
-#: 1.32 m inside, its cracked/healthy stiffness ratio was 4 to 49 % low, five of six cracks by
-#: more than 9 % (docs/mesh_stiffness.md, section 7).
+#: was checked against finite elements: tips outside the root circle within 4.6 %, inside it by
+#: up to 0.44 m within 9.2 %; at 0.59 to 1.32 m inside, its cracked/healthy stiffness ratio was
+#: 2 to 25 % low, five of seven cracks by more than 10 % (docs/mesh_stiffness.md, section 7).
 CHECKED_INSIDE_ROOT = 0.5
 
 
@@ -122,8 +123,9 @@ class ToothCrack:
     ) -> np.ndarray:
         """Compliance (m/N) the crack adds along the load at contact points (x_c, h_c, alpha1),
         by fracture mechanics (:mod:`gearcore.model.crack_compliance`): the section through the
-        crack's tip, normal to the centre line, is a strip of the tooth's thickness there, 2 h,
-        with an edge crack from the loaded flank to the tip, h - h_q deep; the load puts on it
+        crack's tip, normal to the centre line, is a strip as wide as the tooth's outline there,
+        2 h (:meth:`~gearcore.model.tooth_geometry.Tooth.outline`), with an edge crack from the
+        loaded side to the tip, h - h_q deep; the load puts on it
         the moment (x_c - x_tip) cos a1 - h_c sin a1, the compression sin a1 and the shear
         cos a1 per newton."""
         x_tip, h_q = self.tip(tooth)
@@ -132,12 +134,12 @@ class ToothCrack:
             warnings.warn(
                 f"depth: the crack's tip lies {inside / tooth.module:.2f} module inside the {self.gear}'s root "
                 f"circle, in the gear body, beyond the {CHECKED_INSIDE_ROOT} module up to which the fracture "
-                "crack model was checked against finite elements (deeper, it takes the tooth's root for the "
-                "cracked section, narrower than the body, and its stiffness ratio was up to 49 % low)",
+                "crack model was checked against finite elements (deeper, its cracked strip is narrower than the "
+                "body around the tip, and its stiffness ratio was up to 25 % low)",
                 UserWarning,
                 stacklevel=2,
             )
-        half = float(tooth.profile(np.array(x_tip)))
+        half = float(tooth.outline(np.array(x_tip)))
         c_mm, c_mn, c_nn, c_vv = edge_crack_flexibility(half - h_q, 2.0 * half, tooth.face_width, young_modulus)
         moment = (x_c - x_tip) * np.cos(a1) - h_c * np.sin(a1)
         normal, shear = np.sin(a1), np.cos(a1)

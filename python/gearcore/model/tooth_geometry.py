@@ -69,6 +69,10 @@ FIT_DOMAIN = {"h_fi": (1.4, 7.0), "theta_f": (0.02, 0.2)}
 #: (fewer than 5 teeth).
 FIT_LIMITS = {"h_fi": (1.0, 14.0), "theta_f": (0.01, 0.4)}
 
+#: Inclination to the centre line of the fillet tangent that marks the root's critical section,
+#: rad (ISO 6336-3's 30 degrees for external gears).
+CRITICAL_TANGENT = math.radians(30.0)
+
 #: Gauss-Legendre nodes per integral: the integrands are smooth, 48 nodes give 1e-10.
 _NODES, _WEIGHTS = np.polynomial.legendre.leggauss(48)
 
@@ -211,6 +215,35 @@ class Tooth:
         xs, hs = self._flank_table
         # Below the involute (the straight root flank) the thickness is the base circle's.
         return np.where(x < xs[0], hs[0], np.interp(x, xs, hs))
+
+    @functools.cached_property
+    def critical_section(self) -> tuple[float, float]:
+        """(x, h) of the root's critical section, m: with ``root="fillet"``, the point of the
+        fillet whose tangent is inclined :data:`CRITICAL_TANGENT` (30 degrees) to the centre line
+        (Hofer's construction, ISO 6336-3 method B); with a straight root flank, the beam's
+        fixed point."""
+        if self.root != "fillet":
+            x0, h0, _ = self.start
+            return x0, h0
+        xs, hs = self._fillet_table
+        # The trochoid turns from the root circle's tangent (nearly across the centre line) to
+        # the involute's (nearly along it): its inclination falls monotonically along the table.
+        inclination = np.arctan(np.abs(np.gradient(hs, xs)))
+        falling = inclination[::-1]
+        return (
+            float(np.interp(CRITICAL_TANGENT, falling, xs[::-1])),
+            float(np.interp(CRITICAL_TANGENT, falling, hs[::-1])),
+        )
+
+    def outline(self, x: np.ndarray) -> np.ndarray:
+        """Half-thickness (m) of the material that carries the tooth's load across the section
+        at x: the profile down to the critical section, then its 30-degree tangent on into the
+        gear body, where no free surface bounds the section any more (the fillet's foot, below
+        the tangent, carries little). With a straight root flank, :meth:`profile`."""
+        if self.root != "fillet":
+            return self.profile(x)
+        x_c, h_c = self.critical_section
+        return np.where(x < x_c, h_c + (x_c - x) * math.tan(CRITICAL_TANGENT), self.profile(x))
 
 
 def intact_section(tooth: Tooth) -> Section:
