@@ -8,6 +8,8 @@ tests/reference/fem_tooth*.json (the numbers tests/model/test_fem_reference.py c
     python tests/reference/fem_tooth.py --angle 60 --levels 1,2       # fem_tooth_pinion_60.json
     python tests/reference/fem_tooth.py --gear wheel --angle 30 --levels 1,2   # fem_tooth_wheel_30.json
     python tests/reference/fem_tooth.py --gear wheel --angle 60 --levels 1,2   # fem_tooth_wheel_60.json
+    python tests/reference/fem_tooth.py --angle 35 --levels 1,2       # fem_tooth_pinion_35.json
+    python tests/reference/fem_tooth.py --gear wheel --angle 50 --levels 1,2   # fem_tooth_wheel_50.json
 
 The whole gear (a tooth of ``gearcore.GearPair()``'s pinion or wheel, and all its other
 teeth) is modelled in plane stress, clamped on a 20 mm bore, with quadratic triangles
