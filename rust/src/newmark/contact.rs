@@ -71,6 +71,43 @@ impl Backlash {
     }
 }
 
+/// Checks the contact arguments of a run with teeth that part: `contact`, the state at the
+/// start, one of the three; `states`, empty or one per output sample.
+pub(crate) fn check_run(contact: i8, states: &[i8], n_out: usize) -> Result<()> {
+    if !states.is_empty() && states.len() != n_out {
+        return Err(GearError::invalid("contact", format!("{n_out} samples or none")));
+    }
+    if ![DRIVE, APART, BACK].contains(&contact) {
+        return Err(GearError::invalid("contact", format!("1, 0 or -1, got {contact}")));
+    }
+    Ok(())
+}
+
+/// The first flank event of a step of length `h` that left `state` at `from` and ended at
+/// `end` ((q, q') each): `(s, boundary, next)`, the time into the step where the step's Hermite
+/// interpolant reaches the state's boundary q, and the state beyond it; `None` while the step
+/// stays in `state` or only grazes its boundary within rounding.
+pub(crate) fn crossing(state: i8, gap: f64, h: f64, from: (f64, f64), end: (f64, f64)) -> Option<(f64, f64, i8)> {
+    let (boundary, next) = match state {
+        DRIVE if end.0 < 0.0 => (0.0, APART),
+        APART if end.0 > 0.0 => (0.0, DRIVE),
+        APART if end.0 < -gap => (-gap, BACK),
+        BACK if end.0 > -gap => (-gap, APART),
+        _ => return None,
+    };
+    // g >= 0 on the side of the boundary where the state holds.
+    let sign = if state == DRIVE || state == APART && boundary < 0.0 {
+        1.0
+    } else {
+        -1.0
+    };
+    let g = |s: f64| sign * (hermite(h, from, end, s) - boundary);
+    if !(g(h) < 0.0 && g(0.0) >= 0.0) {
+        return None;
+    }
+    Some((bisect(g, h).min(h), boundary, next))
+}
+
 /// Free flight over `h` s from (u, v) under a load going linearly from f0 to f1 (N) on mass m:
 /// exact, and what Newmark gives for k = c = 0 when the load is constant.
 pub(crate) fn free_flight(m: f64, h: f64, u: f64, v: f64, f0: f64, f1: f64) -> (f64, f64) {

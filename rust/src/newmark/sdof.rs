@@ -883,12 +883,7 @@ pub(crate) fn integrate_contact_with<T: Timeline>(
     states: &mut [i8],
     levels: &mut SdofLevels,
 ) -> Result<()> {
-    if !states.is_empty() && states.len() != n_out {
-        return Err(GearError::invalid("contact", format!("{n_out} samples or none")));
-    }
-    if ![DRIVE, APART, BACK].contains(contact) {
-        return Err(GearError::invalid("contact", format!("1, 0 or -1, got {contact}")));
-    }
+    super::contact::check_run(*contact, states, n_out)?;
     let run = ContactRun {
         backlash,
         state: *contact,

@@ -36,7 +36,7 @@
 //! difference from the steps at 2e-13 of the static deflection. Strides that
 //! hold a breakpoint, and runs under a sampled load, take the steps one by one.
 
-use super::contact::{self, largest_certified, Backlash, SegmentBounds, APART, BACK, DRIVE};
+use super::contact::{self, largest_certified, Backlash, SegmentBounds, APART, DRIVE};
 use super::sdof::{Sdof, SdofOutput, SdofState};
 use super::{cpu_has_fma, drive, Fused, Grid, MulAdd, Plain, Recorder, Scheme, Stepper};
 use crate::error::{check_positive, GearError, Result};
@@ -293,25 +293,9 @@ impl SmoothStepper<'_, '_> {
         let (mut done, mut from) = (0.0, (self.u, self.v));
         let mut end = self.mode_step(state, len, k0, k1, from, f0, f1);
         for _ in 0..contact::MAX_EVENTS_PER_STEP {
-            let (boundary, next) = match state {
-                DRIVE if end.0 < 0.0 => (0.0, APART),
-                APART if end.0 > 0.0 => (0.0, DRIVE),
-                APART if end.0 < -gap => (-gap, BACK),
-                BACK if end.0 > -gap => (-gap, APART),
-                _ => break,
+            let Some((s, boundary, next)) = contact::crossing(state, gap, len - done, from, end) else {
+                break;
             };
-            // g >= 0 on the side of the boundary where the state holds.
-            let sign = if state == DRIVE || state == APART && boundary < 0.0 {
-                1.0
-            } else {
-                -1.0
-            };
-            let rest = len - done;
-            let g = |s: f64| sign * (contact::hermite(rest, from, end, s) - boundary);
-            if !(g(rest) < 0.0 && g(0.0) >= 0.0) {
-                break; // a graze within rounding of the boundary
-            }
-            let s = contact::bisect(g, rest).min(rest);
             let (ka, kb) = (k_at(done), k_at(done + s));
             let (fa, fb) = (force_at(done), force_at(done + s));
             let (_, v) = self.mode_step(state, s, ka, kb, from, fa, fb);
@@ -551,12 +535,7 @@ pub fn integrate_contact(
     out: SdofOutput,
     states: &mut [i8],
 ) -> Result<()> {
-    if !states.is_empty() && states.len() != n_out {
-        return Err(GearError::invalid("contact", format!("{n_out} samples or none")));
-    }
-    if ![DRIVE, APART, BACK].contains(contact) {
-        return Err(GearError::invalid("contact", format!("1, 0 or -1, got {contact}")));
-    }
+    contact::check_run(*contact, states, n_out)?;
     let parting = Parting {
         backlash,
         state: *contact,
@@ -648,6 +627,7 @@ mod tests {
     use super::*;
     use crate::force::Force;
     use crate::mesh_stiffness::RectangularMesh;
+    use crate::newmark::contact::BACK;
     use crate::newmark::sdof::{self, Damping};
 
     const TE: f64 = 60.0 / (22.0 * 550.0);

@@ -486,24 +486,9 @@ impl SmoothNdofStepper<'_, '_> {
         self.mode_step::<N>(state, t1, h, regular)?;
         for _ in 0..contact::MAX_EVENTS_PER_STEP {
             let end = self.q();
-            let (boundary, next) = match state {
-                DRIVE if end.0 < 0.0 => (0.0, APART),
-                APART if end.0 > 0.0 => (0.0, DRIVE),
-                APART if end.0 < -gap => (-gap, BACK),
-                BACK if end.0 > -gap => (-gap, APART),
-                _ => break,
+            let Some((s, boundary, next)) = contact::crossing(state, gap, t1 - from_t, from, end) else {
+                break;
             };
-            let sign = if state == DRIVE || state == APART && boundary < 0.0 {
-                1.0
-            } else {
-                -1.0
-            };
-            let rest = t1 - from_t;
-            let g = |s: f64| sign * (contact::hermite(rest, from, end, s) - boundary);
-            if !(g(rest) < 0.0 && g(0.0) >= 0.0) {
-                break; // a graze within rounding of the boundary
-            }
-            let s = contact::bisect(g, rest).min(rest);
             // Back to the start of this (part of the) step, then to the event.
             if let Some(parting) = self.parting.as_ref() {
                 self.motion.u.copy_from_slice(&parting.u0);
@@ -769,12 +754,7 @@ pub fn integrate_contact(
     out: NdofOutput,
     states: &mut [i8],
 ) -> Result<()> {
-    if !states.is_empty() && states.len() != n_out {
-        return Err(GearError::invalid("contact", format!("{n_out} samples or none")));
-    }
-    if ![DRIVE, APART, BACK].contains(contact) {
-        return Err(GearError::invalid("contact", format!("1, 0 or -1, got {contact}")));
-    }
+    contact::check_run(*contact, states, n_out)?;
     let n = system.n;
     let parting = Parting {
         backlash,

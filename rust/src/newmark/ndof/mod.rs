@@ -550,9 +550,7 @@ pub(crate) fn integrate_contact_with<T: Timeline>(
     states: &mut [i8],
     levels: &mut NdofLevels,
 ) -> Result<()> {
-    if !states.is_empty() && states.len() != n_out {
-        return Err(GearError::invalid("contact", format!("{n_out} samples or none")));
-    }
+    super::contact::check_run(*contact, states, n_out)?;
     if system.mesh.is_none() {
         return Err(GearError::invalid(
             "backlash",
