@@ -145,11 +145,14 @@ def _iso_critical_thickness(z, alpha, dedendum, rho):
 
 
 @pytest.mark.parametrize(
-    "z, alpha, dedendum", [(18, 20, 1.25), (22, 20, 1.25), (44, 20, 1.25), (90, 20, 1.25), (30, 25, 1.35)]
+    "z, alpha, dedendum",
+    [(8, 20, 1.25), (12, 14.5, 1.25), (22, 20, 1.25), (44, 20, 1.25), (90, 20, 1.4), (30, 25, 1.35), (400, 25, 1.25)],
 )
 def test_the_critical_section_is_iso_6336s(z, alpha, dedendum):
     """The fillet point whose tangent is inclined 30 degrees to the centre line, found on the
-    trochoid table, gives ISO 6336-3's root chord s_Fn (its own closed form) within 1e-4."""
+    trochoid table, gives ISO 6336-3's root chord s_Fn (its own closed form) within 1e-4, for
+    undercut teeth too (8 teeth at 20 degrees, 12 at 14.5), whose trochoid turns back near the
+    form circle: the crossing is the first one from the root."""
     alpha = math.radians(alpha)
     tooth = Tooth(z, 2e-3, alpha, 0.02, dedendum=dedendum, root="fillet")
     rho = (dedendum - 1.0) / (1.0 - math.sin(alpha))

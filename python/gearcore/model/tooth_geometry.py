@@ -226,14 +226,19 @@ class Tooth:
             x0, h0, _ = self.start
             return x0, h0
         xs, hs = self._fillet_table
-        # The trochoid turns from the root circle's tangent (nearly across the centre line) to
-        # the involute's (nearly along it): its inclination falls monotonically along the table.
+        # The trochoid turns from the root circle's tangent (nearly across the centre line)
+        # towards the involute's (nearly along it): the first point from the root where its
+        # inclination falls below 30 degrees, between two table points.
         inclination = np.arctan(np.abs(np.gradient(hs, xs)))
-        falling = inclination[::-1]
-        return (
-            float(np.interp(CRITICAL_TANGENT, falling, xs[::-1])),
-            float(np.interp(CRITICAL_TANGENT, falling, hs[::-1])),
-        )
+        below = np.flatnonzero(inclination < CRITICAL_TANGENT)
+        if below.size == 0 or below[0] == 0:
+            raise ValueError(
+                f"z: the fillet of a {self.z}-tooth gear never turns to {math.degrees(CRITICAL_TANGENT):g} degrees "
+                "to its centre line (a cutter tip this large undercuts it): no critical section"
+            )
+        i = below[0]
+        w = (inclination[i - 1] - CRITICAL_TANGENT) / (inclination[i - 1] - inclination[i])
+        return float(xs[i - 1] + w * (xs[i] - xs[i - 1])), float(hs[i - 1] + w * (hs[i] - hs[i - 1]))
 
     def outline(self, x: np.ndarray) -> np.ndarray:
         """Half-thickness (m) of the material that carries the tooth's load across the section
