@@ -29,7 +29,12 @@ def _finest(levels):
 
 
 def _model(reference, **kwargs):
-    return gearcore.PotentialEnergyStiffness(PAIR, bore_diameter=reference["bore_diameter"], **kwargs)
+    """The model of the reference's pair and bores (one, or one per gear)."""
+    z1, z2 = reference["pair"]
+    bore = reference["bore_diameter"]
+    return gearcore.PotentialEnergyStiffness(
+        gearcore.GearPair(z1=z1, z2=z2), bore_diameter=tuple(bore) if isinstance(bore, list) else bore, **kwargs
+    )
 
 
 def _tooth_compliance(reference, fraction=None, **kwargs):

@@ -23,9 +23,13 @@ def _case(reference: dict) -> tuple[str, float, np.ndarray, str, np.ndarray, dic
     """(gear, crack angle, contact positions, finest level, FEM healthy compliance at it, the
     two crack models) of a reference."""
     finest = max(reference["crack"]["compliance"], key=int)
+    z1, z2 = reference["pair"]
+    bore = reference["bore_diameter"]
     models = {
         name: gearcore.PotentialEnergyStiffness(
-            gearcore.GearPair(), bore_diameter=reference["bore_diameter"], crack_model=name
+            gearcore.GearPair(z1=z1, z2=z2),
+            bore_diameter=tuple(bore) if isinstance(bore, list) else bore,
+            crack_model=name,
         )
         for name in ("fracture", "sections")
     }

@@ -56,9 +56,9 @@ def involute(a):
     return np.tan(a) - a
 
 
-def profile(z=Z, m=MODULE, alpha=ALPHA, n_fillet=400):
+def profile(z=Z, m=MODULE, alpha=ALPHA, n_fillet=400, bore_diameter=BORE_DIAMETER):
     """The right half of the tooth as (r, half angle) tables: the fillet (transition curve)
-    from the root circle to the form circle, then the involute to the tip."""
+    from the root circle to the form circle, then the involute to the tip; and the gear's bore."""
     rp, rb, ra, rf = m * z / 2, m * z / 2 * math.cos(alpha), m * z / 2 + m, m * z / 2 - 1.25 * m
     rho = 0.25 * m / (1.0 - math.sin(alpha))
     a1 = 1.25 * m - rho
@@ -75,7 +75,9 @@ def profile(z=Z, m=MODULE, alpha=ALPHA, n_fillet=400):
     r = np.concatenate([r_fil, r_inv[1:]])
     t = np.concatenate([t_fil, t_inv[1:]])
     order = np.argsort(r)
-    return dict(rf=rf, ra=ra, rb=rb, r=r[order], t=t[order], r_form=r_form, half_base=half_base)
+    return dict(
+        rf=rf, ra=ra, rb=rb, r=r[order], t=t[order], r_form=r_form, half_base=half_base, bore_diameter=bore_diameter
+    )
 
 
 def mesh(geo, level=1, z=Z, crack=None):
@@ -124,7 +126,7 @@ def mesh(geo, level=1, z=Z, crack=None):
             lines.append(g.addCircleArc(left[-1], centre, right[0]))  # tip land
             lines += [g.addLine(a, b) for a, b in zip(right, right[1:])]
             lines.append(g.addCircleArc(right[-1], centre, flanks[(k + 1) % z][0][0]))  # root land
-        r_int = BORE_DIAMETER / 2
+        r_int = geo["bore_diameter"] / 2
         bore = [g.addPoint(r_int * math.sin(a), r_int * math.cos(a), 0) for a in (0, 2 * math.pi / 3, 4 * math.pi / 3)]
         bore_arcs = [g.addCircleArc(bore[i], centre, bore[(i + 1) % 3]) for i in range(3)]
         surface = g.addPlaneSurface([g.addCurveLoop(lines), g.addCurveLoop(bore_arcs)])
@@ -200,7 +202,7 @@ def compliance(geo, rolls, level=1, crack=None, z=Z):
     lam, mu = lame_parameters(E, NU)
     lam_plane_stress = 2 * lam * mu / (lam + 2 * mu)
     K = asm(linear_elasticity(lam_plane_stress, mu), basis) * WIDTH
-    bore = basis.get_dofs(lambda x: np.hypot(x[0], x[1]) < BORE_DIAMETER / 2 * (1 + 1e-9)).all()
+    bore = basis.get_dofs(lambda x: np.hypot(x[0], x[1]) < geo["bore_diameter"] / 2 * (1 + 1e-9)).all()
     free = np.setdiff1d(np.arange(basis.N), bore)
     lu = splu(K[free][:, free].tocsc())
     rb, half_base = geo["rb"], geo["half_base"]
@@ -251,16 +253,25 @@ def main(argv=None) -> None:
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument(
-        "--gear", choices=("pinion", "wheel"), default="pinion", help="the tooth of GearPair()'s pinion or wheel"
+        "--gear", choices=("pinion", "wheel"), default="pinion", help="the tooth of the pair's pinion or wheel"
+    )
+    parser.add_argument("--pair", default="22,44", help="tooth counts z1,z2 of the GearPair (default the paper's)")
+    parser.add_argument(
+        "--bore", default=str(BORE_DIAMETER), help="bore diameter, m, where the gear is clamped (one, or pinion,wheel)"
     )
     parser.add_argument("--angle", type=float, default=45.0, help="crack angle to the centre line, degrees")
     parser.add_argument("--levels", default="1,2,3", help="refinement levels, comma-separated")
     parser.add_argument("--out", help="output file (default fem_tooth.json, or fem_tooth_<gear>_<angle>.json)")
     args = parser.parse_args(argv)
-    pair = gearcore.GearPair()
+    z1, z2 = (int(x) for x in args.pair.split(","))
+    paper = (z1, z2) == (22, 44)
+    pair_text = "GearPair()" if paper else f"GearPair(z1={z1}, z2={z2})"
+    pair = gearcore.GearPair(z1=z1, z2=z2)
     z = pair.z1 if args.gear == "pinion" else pair.z2
-    geo = profile(z=z)
-    model = gearcore.PotentialEnergyStiffness(pair, bore_diameter=BORE_DIAMETER)
+    bores = [float(x) for x in args.bore.split(",")]
+    bore_diameter = bores[0] if len(bores) == 1 else bores
+    geo = profile(z=z, bore_diameter=bores[0 if args.gear == "pinion" or len(bores) == 1 else 1])
+    model = gearcore.PotentialEnergyStiffness(pair, bore_diameter=bore_diameter)
     s = np.linspace(0.0, model.contact_ratio, 5)
     rolls = model.rolls(s)[0 if args.gear == "pinion" else 1]
     healthy, cracked = {}, {}
@@ -277,7 +288,8 @@ def main(argv=None) -> None:
     record = dict(
         gear=dict(z=z, module=MODULE, pressure_angle_deg=20.0, face_width=WIDTH, young_modulus=E, poisson=NU),
         gear_role=args.gear,
-        bore_diameter=BORE_DIAMETER,
+        pair=[z1, z2],
+        bore_diameter=bore_diameter,
         positions=s.tolist(),
         rolls=rolls.tolist(),
         compliance=healthy,
@@ -287,13 +299,14 @@ def main(argv=None) -> None:
             fractions=list(FRACTIONS),
             compliance=cracked,
         ),
-        note=f"tooth compliance (m/N) of the {z}-tooth {args.gear} of GearPair(), FEM plane stress, P2 on a "
+        note=f"tooth compliance (m/N) of the {z}-tooth {args.gear} of {pair_text}, FEM plane stress, P2 on a "
         "gmsh mesh, clamped bore; deflection along the load on the centre line; cracks from the end of the "
         f"loaded flank's fillet at {args.angle:g} deg, reaching the given fraction of the thickness there; "
         "made by tests/reference/fem_tooth.py",
     )
-    default = args.gear == "pinion" and args.angle == 45.0
-    name = "fem_tooth.json" if default else f"fem_tooth_{args.gear}_{args.angle:g}.json"
+    default = paper and args.gear == "pinion" and args.angle == 45.0
+    tag = "" if paper else f"z{z}_"
+    name = "fem_tooth.json" if default else f"fem_tooth_{tag}{args.gear}_{args.angle:g}.json"
     Path(args.out or Path(__file__).with_name(name)).write_text(json.dumps(record, indent=1))
 
 
