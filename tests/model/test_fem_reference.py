@@ -88,13 +88,20 @@ def test_where_the_straight_flank_conventions_stand_against_elasticity():
     assert np.all((-0.30 < base) & (base < -0.05)), base
 
 
-def test_the_default_tooth_within_15_percent_of_elasticity():
+#: One reference per gear (the healthy tooth is the same in all the files of a gear).
+ONE_PER_GEAR = {(*ref["pair"], ref["gear_role"]): name for name, ref in reversed(REFERENCES.items())}
+
+
+@pytest.mark.parametrize("name", sorted(ONE_PER_GEAR.values()))
+def test_the_default_tooth_within_15_percent_of_elasticity(name):
     """The default, root="fillet" (the beam over the cutter's trochoid down to the root circle,
-    as ROSS has it): measured +6.6 to +13.8 % against FEM at every contact, on the compliant
-    side (the beam's plane sections and the body term's own fit leave it softer)."""
+    as ROSS has it), against FEM at every contact: measured +6.6 to +13.9 % for the paper's
+    pinion, +3.4 to +5.1 % for its wheel, +5.7 to +12.3 % for the 17-tooth pinion of a 17/80
+    pair; on the compliant side (the beam's plane sections and the body term's own fit leave it
+    softer)."""
     assert gearcore.PotentialEnergyStiffness(PAIR).root == "fillet"
-    fem = np.asarray(_finest(PINION["compliance"]))
-    ratio = _tooth_compliance(PINION) / fem
+    reference = REFERENCES[name]
+    ratio = _tooth_compliance(reference) / np.asarray(_finest(reference["compliance"]))
     assert np.all((1.0 < ratio) & (ratio < 1.15)), ratio
 
 

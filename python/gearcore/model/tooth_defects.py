@@ -125,9 +125,9 @@ class ToothCrack:
         by fracture mechanics (:mod:`gearcore.model.crack_compliance`): the section through the
         crack's tip, normal to the centre line, is a strip as wide as the tooth's outline there,
         2 h (:meth:`~gearcore.model.tooth_geometry.Tooth.outline`), with an edge crack from the
-        loaded side to the tip, h - h_q deep; the load puts on it
-        the moment (x_c - x_tip) cos a1 - h_c sin a1, the compression sin a1 and the shear
-        cos a1 per newton."""
+        loaded side to the tip, h - h_q deep; the load puts on it the moment
+        (x_c - x_tip) cos a1 - h_c sin a1, the compression sin a1 and the shear cos a1 per
+        newton."""
         x_tip, h_q = self.tip(tooth)
         inside = tooth.root_radius - math.hypot(x_tip, h_q)
         if inside > CHECKED_INSIDE_ROOT * tooth.module:

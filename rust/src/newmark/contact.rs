@@ -360,6 +360,39 @@ mod tests {
     }
 
     #[test]
+    fn a_run_needs_a_known_start_state_and_one_state_per_sample() {
+        assert!(check_run(DRIVE, &[], 10).is_ok() && check_run(BACK, &[0; 10], 10).is_ok());
+        for (state, states) in [(2, &[][..]), (APART, &[0; 9][..])] {
+            assert!(
+                matches!(check_run(state, states, 10), Err(GearError::InvalidArgument { ref name, .. }) if name == "contact")
+            );
+        }
+    }
+
+    #[test]
+    fn a_crossing_is_found_where_the_step_reaches_its_boundary() {
+        // Steps of 2 along straight lines q = q0 + v s (the Hermite interpolant is exact), gap 0.5.
+        let line = |q0: f64, v: f64| ((q0, v), (q0 + 2.0 * v, v));
+        for (state, (q0, v), at, boundary, beyond) in [
+            (DRIVE, (1.0, -1.0), 1.0, 0.0, APART),
+            (APART, (-0.25, 1.0), 0.25, 0.0, DRIVE),
+            (APART, (0.0, -1.0), 0.5, -0.5, BACK),
+            (BACK, (-1.0, 1.0), 0.5, -0.5, APART),
+        ] {
+            let (from, end) = line(q0, v);
+            let (s, b, next) = crossing(state, 0.5, 2.0, from, end).unwrap();
+            assert!(
+                (s - at).abs() < 1e-15 && b == boundary && next == beyond,
+                "{state}: {s} {b} {next}"
+            );
+        }
+        // None for a step that stays in its state, or that starts beyond it by rounding.
+        let (from, end) = line(1.0, -0.25);
+        assert!(crossing(DRIVE, 0.5, 2.0, from, end).is_none());
+        assert!(crossing(DRIVE, 0.5, 2.0, (-1e-20, 0.0), (-1.0, 0.0)).is_none());
+    }
+
+    #[test]
     fn free_flight_is_the_parabola_and_hermite_reproduces_cubics() {
         let (u, v) = free_flight(2.0, 0.1, 1.0, -3.0, 4.0, 4.0);
         assert!((u - (1.0 - 0.3 + 0.5 * 2.0 * 0.01)).abs() < 1e-15 && (v - (-3.0 + 0.2)).abs() < 1e-15);
