@@ -8,7 +8,8 @@ bending, shear, axial, body and crack parts, the sum of ``components`` (no Hertz
 fem_tooth.json (the pinion, 45-degree cracks) is the case the crack model was first compared
 with; the wheel's 44-tooth gear and the pinion's 30- and 60-degree cracks were computed after
 that model was written, and the pinion's 35-degree and the wheel's 50-degree cracks after the
-strip was bounded by the critical section's tangents (held out of both)."""
+strip was bounded by the critical section's tangents, as were the 17-tooth pinion and the 80-tooth
+wheel of a 17/80 pair (held out of both)."""
 
 import json
 from pathlib import Path
@@ -140,7 +141,7 @@ def _fracture_against_fem(name, fraction, tolerance):
 
 @pytest.mark.parametrize(("name", "fraction"), _cases(-np.inf, 0.0))
 def test_a_crack_in_the_tooth_within_6_percent(name, fraction):
-    """The default crack model (fracture) for the 19 cracks whose tip stays outside the root
+    """The default crack model (fracture) for the 24 cracks whose tip stays outside the root
     circle (the pinion's 60-degree ones, the 45-degree pinion's up to 30 %, ...): the
     cracked/healthy stiffness ratio measured within 4.6 % of FEM at every contact
     (tests/reference/compare_fem.py), with nothing set on these references."""
@@ -149,7 +150,7 @@ def test_a_crack_in_the_tooth_within_6_percent(name, fraction):
 
 @pytest.mark.parametrize("name, fraction", _cases(0.0, gearcore.model.tooth_defects.CHECKED_INSIDE_ROOT))
 def test_a_crack_just_inside_the_root_circle_within_10_percent(name, fraction):
-    """Tips up to half a module inside the root circle, into the gear body (14 cracks, 0.02 to
+    """Tips up to half a module inside the root circle, into the gear body (17 cracks, 0.02 to
     0.44 module inside): measured within 9.2 % (the wheel's 50 % crack at 50 degrees), the
     others within 6.0 %. The strip through the tip is bounded by the 30-degree tangents of the
     root's critical section: the fillet's foot outside them carries little, as in the FEM (with
@@ -165,6 +166,7 @@ def test_a_crack_just_inside_the_root_circle_within_10_percent(name, fraction):
         {
             ("fem_tooth_wheel_45", 0.5): "0.59 module inside: -12.1 to -6.9 %",
             ("fem_tooth_pinion_35", 0.5): "0.69 module inside: -13.4 to -4.0 %",
+            ("fem_tooth_z80_wheel_45", 0.5): "0.73 module inside: -14.5 to -9.6 %",
             ("fem_tooth_pinion_30", 0.5): "0.96 module inside: -20.0 to -7.7 %",
             ("fem_tooth_wheel_30", 0.4): "0.97 module inside: -13.2 to -8.8 %",
             ("fem_tooth_wheel_30", 0.5): "1.32 module inside: -25.0 to -16.6 %",
@@ -172,11 +174,11 @@ def test_a_crack_just_inside_the_root_circle_within_10_percent(name, fraction):
     ),
 )
 def test_a_crack_deep_in_the_body(name, fraction):
-    """Tips more than half a module inside the root circle (7 cracks, 0.59 to 1.32 module): the
+    """Tips more than half a module inside the root circle (9 cracks, 0.51 to 1.32 module): the
     strip through the tip, widening along the 30-degree tangents, stays narrower than the body
-    the FEM has around the tip. Two within 6.9 % (0.63 and 0.65 module inside), the five whose
-    tip reaches the centre line or lies a module deep 7 to 25 % low (issue 19's 10 % not met:
-    strict expected failures). All warn."""
+    the FEM has around the tip. Three within 6.9 % (0.51 to 0.65 module inside), the six whose
+    tip reaches the centre line or lies a module deep 4 to 25 % low, each beyond 10 % somewhere
+    (strict expected failures). All warn."""
     with pytest.warns(UserWarning):
         _fracture_against_fem(name, fraction, 0.10)
 

@@ -10,10 +10,13 @@ tests/reference/fem_tooth*.json (the numbers tests/model/test_fem_reference.py c
     python tests/reference/fem_tooth.py --gear wheel --angle 60 --levels 1,2   # fem_tooth_wheel_60.json
     python tests/reference/fem_tooth.py --angle 35 --levels 1,2       # fem_tooth_pinion_35.json
     python tests/reference/fem_tooth.py --gear wheel --angle 50 --levels 1,2   # fem_tooth_wheel_50.json
+    python tests/reference/fem_tooth.py --pair 17,80 --bore 0.014,0.04 --levels 1,2  # fem_tooth_z17_pinion_45.json
+    python tests/reference/fem_tooth.py --pair 17,80 --bore 0.014,0.04 --gear wheel --levels 1,2  # z80_wheel_45
 
-The whole gear (a tooth of ``gearcore.GearPair()``'s pinion or wheel, and all its other
-teeth) is modelled in plane stress, clamped on a 20 mm bore, with quadratic triangles
-(scikit-fem's ElementTriP2) on a gmsh mesh. The tooth is the one a standard rack cutter leaves:
+The whole gear (a tooth of a ``gearcore.GearPair``'s pinion or wheel, the paper's by default,
+and all its other teeth) is modelled in plane stress, clamped on its bore (20 mm by default),
+with quadratic triangles (scikit-fem's ElementTriP2) on a gmsh mesh. The tooth is the one a
+standard rack cutter leaves:
 
 - an involute flank from the form circle to the tip;
 - the trochoidal fillet that the cutter's tip round (radius rho = 0.25 m / (1 - sin alpha),

@@ -106,14 +106,14 @@ class PotentialEnergyStiffness:
         How a :class:`~gearcore.ToothCrack` weakens its tooth
         (:mod:`gearcore.model.tooth_defects`). Default ``"fracture"``: the crack adds the
         compliance its stress intensity factors give (the energy it releases, Castigliano),
-        beam and body left whole. Against finite elements of the cracked gear (40 cracks of
-        10-50 % of the thickness at 30-60 degrees, both gears) its cracked/healthy ratio is
-        within 4.6 % while the crack's tip stays outside the root circle, within 9.2 % up to
-        half a module inside it, and parts as the tip goes deeper into the gear body (a
-        warning past half a module; docs/mesh_stiffness.md, section 7). ``"sections"``: the crack
-        thins the beam's sections (Tian 2004, as Chaari, Fakhfakh and Haddar 2009 use it),
-        which leaves the body whole and, past 20 % of the thickness, parts from elasticity
-        (too stiff low on the flank, too soft at the tip).
+        beam and body left whole. Against finite elements of the cracked gear (50 cracks of
+        10-50 % of the thickness at 30-60 degrees, on gears of 17 to 80 teeth) its
+        cracked/healthy ratio is within 4.6 % while the crack's tip stays outside the root
+        circle, within 9.2 % up to half a module inside it, and parts as the tip goes deeper
+        into the gear body (a warning past half a module; docs/mesh_stiffness.md, section 7).
+        ``"sections"``: the crack thins the beam's sections (Tian 2004, as Chaari, Fakhfakh and
+        Haddar 2009 use it), which leaves the body whole and, past 20 % of the thickness, parts
+        from elasticity (too stiff low on the flank, too soft at the tip).
     samples : int
         Contact positions tabulated over the path (>= 16).
     bore_ratio : float, optional

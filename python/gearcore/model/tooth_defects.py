@@ -19,7 +19,7 @@ then give its stiffness, so the effect follows from the size.
     body), with an edge crack from the loaded side to the tip, h(x_q) - h_q deep, under the
     moment, compression and shear the load puts on it. Unlike a weakened beam it also softens
     the tooth for a load low on the flank, where the body, not the beam, yields most, as
-    elasticity does: against finite elements of 40 cracks, within 4.6 % while the tip stays
+    elasticity does: against finite elements of 50 cracks, within 4.6 % while the tip stays
     outside the root circle and within 9.2 % up to half a module inside it. A tip more than
     :data:`CHECKED_INSIDE_ROOT` module inside the root circle, where the strip is narrower
     than the body around it and the model overstates the crack (up to 25 % low in the
@@ -56,8 +56,8 @@ GEARS = ("pinion", "wheel")
 
 #: How deep inside the root circle (in modules) a crack's tip may lie where the fracture model
 #: was checked against finite elements: tips outside the root circle within 4.6 %, inside it by
-#: up to 0.44 m within 9.2 %; at 0.59 to 1.32 m inside, its cracked/healthy stiffness ratio was
-#: 2 to 25 % low, five of seven cracks by more than 10 % (docs/mesh_stiffness.md, section 7).
+#: up to 0.44 m within 9.2 %; at 0.51 to 1.32 m inside, its cracked/healthy stiffness ratio was
+#: 2 to 25 % low, six of nine cracks by more than 10 % (docs/mesh_stiffness.md, section 7).
 CHECKED_INSIDE_ROOT = 0.5
 
 
