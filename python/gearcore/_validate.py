@@ -6,10 +6,25 @@ from __future__ import annotations
 import math
 import numbers
 import os
+import sys
+import warnings
 from collections.abc import Iterable
 from typing import Any, Optional
 
 import numpy as np
+
+
+def warn(message: str, category: type[Warning] = UserWarning) -> None:
+    """Warn at the user's line: the caller of the outermost gearcore frame, however deep inside
+    the package the check sits and whatever it passes through (a fixed stacklevel points into
+    the package when the same check is reached through simulate, cycle or components)."""
+    frame, depth, caller = sys._getframe(1), 1, 1
+    while frame is not None:
+        if frame.f_globals.get("__name__", "").partition(".")[0] == "gearcore":
+            caller = depth + 1
+        frame, depth = frame.f_back, depth + 1
+    # Frame sys._getframe(k) is stacklevel k + 1 (stacklevel 1 is this function).
+    warnings.warn(message, category, stacklevel=caller + 1)
 
 
 def real(name: str, value: Any) -> float:

@@ -390,7 +390,7 @@ def run_parameters(**keywords: object) -> tuple[Case, Solver, Record]:
     case, record = Case(**parts[0]), Record(**parts[2])
     from .sampling_check import warn_if_mesh_aliases  # it imports this module
 
-    warn_if_mesh_aliases(case, record, stacklevel=4)  # at the caller of simulate
+    warn_if_mesh_aliases(case, record)
     return case, Solver(**parts[1]), record
 
 

@@ -10,12 +10,11 @@ also use 2 fe, 3 fe, ... which ask for fs_out above 2 k fe for the k-th harmonic
 
 from __future__ import annotations
 
-import warnings
-
+from .. import _validate
 from .parameters import Case, Record
 
 
-def warn_if_mesh_aliases(case: Case, record: Record, stacklevel: int = 3) -> None:
+def warn_if_mesh_aliases(case: Case, record: Record) -> None:
     """A UserWarning naming ``fs`` (and ``speed_rpm``) when fs / decimate < 2 fe.
 
     For a speed that varies, fe is the highest mesh frequency :attr:`Case.mesh_frequency`
@@ -40,10 +39,8 @@ def warn_if_mesh_aliases(case: Case, record: Record, stacklevel: int = 3) -> Non
         what += f" (fe appears at {alias:.4g} Hz)"
     else:
         what = f"fe = {fe:.4g} Hz, the highest of the varying speed_rpm: {{}}"
-    warnings.warn(
+    _validate.warn(
         f"fs: the output rate {rate:g} Hz is below twice the mesh frequency "
         + what.format("the mesh line and its sidebands alias")
-        + f"; raise fs to at least {2 * fe:.4g} Hz (or lower decimate), or lower speed_rpm",
-        UserWarning,
-        stacklevel=stacklevel,
+        + f"; raise fs to at least {2 * fe:.4g} Hz (or lower decimate), or lower speed_rpm"
     )

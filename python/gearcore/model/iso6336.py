@@ -38,7 +38,6 @@ from __future__ import annotations
 
 import math
 import numbers
-import warnings
 from dataclasses import dataclass
 from typing import Optional, Union
 
@@ -182,11 +181,7 @@ def iso6336_stiffness(
     x1 = _validate.real("x1", x1)
     x2 = _validate.real("x2", x2)
     if not -0.5 <= x1 + x2 <= 2.0:
-        warnings.warn(
-            f"x1: x1 + x2 = {x1 + x2:.3g} is outside [-0.5, 2], where ISO 6336-1's q' polynomial applies",
-            UserWarning,
-            stacklevel=2,
-        )
+        _validate.warn(f"x1: x1 + x2 = {x1 + x2:.3g} is outside [-0.5, 2], where ISO 6336-1's q' polynomial applies")
     rack = _pair_of("dedendum", dedendum)
     e1, e2 = _pair_of("young_modulus", young_modulus)
     if web_ratio is not None:

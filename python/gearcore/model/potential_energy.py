@@ -26,7 +26,6 @@ from __future__ import annotations
 import functools
 import math
 import numbers
-import warnings
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Optional, Union
@@ -161,10 +160,8 @@ class PotentialEnergyStiffness:
             ratio = _validate.positive("bore_ratio", self.bore_ratio)
             if ratio >= 1.0:
                 raise ValueError(f"bore_ratio: expected a value in (0, 1), got {ratio}")
-            warnings.warn(
-                "bore_ratio is deprecated: give the bores in metres, bore_diameter=(pinion, wheel)",
-                DeprecationWarning,
-                stacklevel=3,
+            _validate.warn(
+                "bore_ratio is deprecated: give the bores in metres, bore_diameter=(pinion, wheel)", DeprecationWarning
             )
         if self.bore_diameter is not None:
             object.__setattr__(self, "bore_diameter", _bores(self.bore_diameter))
@@ -193,7 +190,7 @@ class PotentialEnergyStiffness:
                 if verdict == "far outside":
                     raise ValueError(message + " (its result would be meaningless); or fillet_foundation=False")
                 if verdict == "outside":
-                    warnings.warn(message + ": its result is an extrapolation", UserWarning, stacklevel=4)
+                    _validate.warn(message + ": its result is an extrapolation")
 
     # Geometry -----------------------------------------------------------------------------
 

@@ -42,7 +42,6 @@ then give its stiffness, so the effect follows from the size.
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 from typing import Union
 
@@ -131,13 +130,11 @@ class ToothCrack:
         x_tip, h_q = self.tip(tooth)
         inside = tooth.root_radius - math.hypot(x_tip, h_q)
         if inside > CHECKED_INSIDE_ROOT * tooth.module:
-            warnings.warn(
+            _validate.warn(
                 f"depth: the crack's tip lies {inside / tooth.module:.2f} module inside the {self.gear}'s root "
                 f"circle, in the gear body, beyond the {CHECKED_INSIDE_ROOT} module up to which the fracture "
                 "crack model was checked against finite elements (deeper, its cracked strip is narrower than the "
-                "body around the tip, and its stiffness ratio was up to 25 % low)",
-                UserWarning,
-                stacklevel=2,
+                "body around the tip, and its stiffness ratio was up to 25 % low)"
             )
         half = float(tooth.outline(np.array(x_tip)))
         c_mm, c_mn, c_nn, c_vv = edge_crack_flexibility(half - h_q, 2.0 * half, tooth.face_width, young_modulus)

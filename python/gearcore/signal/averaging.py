@@ -25,7 +25,6 @@ window is applied (the segments' window is already in S).
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 from typing import Any, Optional
 
@@ -112,10 +111,8 @@ def welch(
         else:
             nperseg = _validate.integer("nperseg", nperseg, 1)
             if nperseg > signals.n:
-                warnings.warn(
-                    f"nperseg = {nperseg} is greater than input length = {signals.n}, using nperseg = {signals.n}",
-                    UserWarning,
-                    stacklevel=2,
+                _validate.warn(
+                    f"nperseg = {nperseg} is greater than input length = {signals.n}, using nperseg = {signals.n}"
                 )
                 nperseg = signals.n
         weights = _signals.window(window, nperseg)
