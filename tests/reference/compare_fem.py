@@ -5,18 +5,22 @@
 For each reference (a gear and a crack angle) and its five contact positions: the healthy
 tooth compliance, FEM and the default model over it; then for each crack the FEM's cracked over
 healthy stiffness and, for both crack models, the model's ratio over FEM's (range over the
-contacts, %), and, for the fracture model, the compliance the crack adds over FEM's.
+contacts, %), and, for the fracture model, the compliance the crack adds over FEM's; last, all
+the cracks sorted by where their tip lies, with a count per band.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 import gearcore
+from gearcore.model.tooth_defects import CHECKED_INSIDE_ROOT
 
 
 def _case(reference: dict) -> tuple[str, float, np.ndarray, str, np.ndarray, dict]:
@@ -95,6 +99,38 @@ def rows(reference: dict, markdown: bool = False) -> list[str]:
     return out
 
 
+def by_tip(references: dict) -> list[str]:
+    """Every crack sorted by how far its tip lies inside the root circle (modules; negative:
+    outside), with the fracture model's ratio over FEM's, and a count per band: outside the root
+    circle, up to CHECKED_INSIDE_ROOT inside it (where the model does not warn), deeper."""
+    cracks = []
+    for name, reference in references.items():
+        gear, angle, s, finest, fem, models = _case(reference)
+        model = models["fracture"]
+        tooth = model.tooth(gear)
+        healthy = _compliance(model, gear, s, angle)
+        for fraction in reference["crack"]["fractions"]:
+            crack = gearcore.ToothCrack.of_thickness(fraction, gear, 0, angle, tooth_geometry=tooth)
+            inside = (tooth.root_radius - math.hypot(*crack.tip(tooth))) / tooth.module
+            fem_ratio = fem / np.asarray(reference["crack"]["compliance"][finest][str(fraction)])
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # the deep ones warn; they are what this lists
+                off = healthy / _compliance(model, gear, s, angle, fraction) / fem_ratio - 1.0
+            cracks.append((inside, name, fraction, off.min(), off.max()))
+    cracks.sort()
+    out = ["cracks by where the tip lies (modules inside the root circle), fracture / FEM"]
+    out += [f"  {x:+5.2f}  {name:26s} {f:.1f}  {100 * lo:+6.1f}..{100 * hi:+6.1f} %" for x, name, f, lo, hi in cracks]
+    for band, low, high in (
+        ("outside the root circle", -np.inf, 0.0),
+        (f"up to {CHECKED_INSIDE_ROOT} module inside", 0.0, CHECKED_INSIDE_ROOT),
+        (f"more than {CHECKED_INSIDE_ROOT} module inside", CHECKED_INSIDE_ROOT, np.inf),
+    ):
+        worst = [max(-lo, hi) for x, _, _, lo, hi in cracks if low < x <= high]
+        within = sum(w <= 0.10 for w in worst)
+        out.append(f"  {band}: {len(worst)} cracks, {within} within 10 %, worst {100 * max(worst):.1f} %")
+    return out
+
+
 def plot(references: dict, out: str) -> None:
     """One panel per reference: the cracked/healthy stiffness along the path of contact, FEM
     (markers) against the fracture model (lines) and the sections model (dashed)."""
@@ -133,6 +169,7 @@ def main(argv: list[str]) -> None:
         return
     for name, reference in references.items():
         print(f"{name}.json: " + "\n".join(rows(reference, "--markdown" in argv)) + "\n")
+    print("\n".join(by_tip(references)))
 
 
 if __name__ == "__main__":
