@@ -9,6 +9,7 @@ import os
 import sys
 import warnings
 from collections.abc import Iterable
+from types import FrameType
 from typing import Any, Optional
 
 import numpy as np
@@ -18,7 +19,8 @@ def warn(message: str, category: type[Warning] = UserWarning) -> None:
     """Warn at the user's line: the caller of the outermost gearcore frame, however deep inside
     the package the check sits and whatever it passes through (a fixed stacklevel points into
     the package when the same check is reached through simulate, cycle or components)."""
-    frame, depth, caller = sys._getframe(1), 1, 1
+    frame: Optional[FrameType] = sys._getframe(1)
+    depth, caller = 1, 1
     while frame is not None:
         if frame.f_globals.get("__name__", "").partition(".")[0] == "gearcore":
             caller = depth + 1
