@@ -262,16 +262,12 @@ impl StrideTable {
             if digits == 0 {
                 break;
             }
-            runs = (0..runs.len() - width)
-                .map(|j| runs[j].then(&runs[j + width]))
-                .collect();
+            double(&mut runs, width);
             width *= 2;
         }
         // r < 16: the doubling stopped short of long runs; build them on.
         while width < LONG && runs.len() > width + 3 {
-            runs = (0..runs.len() - width)
-                .map(|j| runs[j].then(&runs[j + width]))
-                .collect();
+            double(&mut runs, width);
             width *= 2;
             if width == LONG {
                 long_blocks = runs.clone();
@@ -336,6 +332,17 @@ impl StrideTable {
             bv: mix(|m| m.bv),
         }
     }
+}
+
+/// Runs of `width` blocks from every node to runs of twice as many, in place: run `j` then run
+/// `j + width`, the latter not yet overwritten as `j` rises (the same products as a new vector,
+/// without allocating and faulting in one per doubling).
+fn double(runs: &mut Vec<Map2>, width: usize) {
+    let n = runs.len() - width;
+    for j in 0..n {
+        runs[j] = runs[j].then(&runs[j + width]);
+    }
+    runs.truncate(n);
 }
 
 /// The pair of curves a segment follows (its entering and leaving tooth pairs' classes).
