@@ -13,6 +13,9 @@ MODEL = gearcore.PotentialEnergyStiffness()
 #: checked: it warns wherever the stiffness is computed.
 DEEP = gearcore.ToothCrack.of_thickness(0.5, "pinion", 0, 30.0, tooth_geometry=MODEL.tooth("pinion"))
 
+#: Warns for the pinion, then refuses the wheel's bore (far outside the fit).
+REFUSED = "bore outside the fit"
+
 TRIGGERS = {
     "deep crack, simulate": lambda: gearcore.simulate(stiffness=MODEL, defects=[DEEP], duration=0.01),
     "deep crack, cycle": lambda: MODEL.cycle(16, [DEEP]),
@@ -29,9 +32,10 @@ TRIGGERS = {
 def test_a_warning_names_the_callers_line(name):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        try:
+        if name == REFUSED:
+            with pytest.raises(ValueError, match="^bore_diameter"):
+                TRIGGERS[name]()
+        else:
             TRIGGERS[name]()
-        except ValueError:
-            pass  # a check that warns then refuses (a bore far outside the fit for the other gear)
     assert caught, f"{name}: no warning"
     assert {w.filename for w in caught} == {__file__}, [(w.filename, w.lineno, str(w.message)[:60]) for w in caught]

@@ -18,7 +18,9 @@ import numpy as np
 def warn(message: str, category: type[Warning] = UserWarning) -> None:
     """Warn at the user's line: the caller of the outermost gearcore frame, however deep inside
     the package the check sits and whatever it passes through (a fixed stacklevel points into
-    the package when the same check is reached through simulate, cycle or components)."""
+    the package when the same check is reached through simulate, cycle or components). A user's
+    callback that gearcore calls is not that caller: its warnings name the line that called
+    gearcore; in a doctest of the package, the doctest machinery."""
     frame: Optional[FrameType] = sys._getframe(1)
     depth, caller = 1, 1
     while frame is not None:

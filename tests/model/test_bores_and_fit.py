@@ -161,6 +161,12 @@ def test_the_critical_section_is_iso_6336s(z, alpha, dedendum):
     assert h == pytest.approx(float(tooth.profile(np.array(x))), rel=1e-6)
 
 
+def test_a_fillet_without_a_30_degree_tangent_is_refused_naming_z():
+    tooth = Tooth(2, 2e-3, math.radians(20.0), 0.02, root="fillet")
+    with pytest.raises(ValueError, match="^z: the fillet of a 2-tooth gear"):
+        _ = tooth.critical_section
+
+
 def test_the_outline_leaves_the_fillet_along_its_30_degree_tangent():
     """Above the critical section the outline is the tooth's profile; below it, into the body,
     the tangent line, continuous there and widening by tan 30 degrees per metre of depth; with a

@@ -32,10 +32,8 @@ def _finest(levels):
 def _model(reference, **kwargs):
     """The model of the reference's pair and bores (one, or one per gear)."""
     z1, z2 = reference["pair"]
-    bore = reference["bore_diameter"]
-    return gearcore.PotentialEnergyStiffness(
-        gearcore.GearPair(z1=z1, z2=z2), bore_diameter=tuple(bore) if isinstance(bore, list) else bore, **kwargs
-    )
+    pair = gearcore.GearPair(z1=z1, z2=z2)
+    return gearcore.PotentialEnergyStiffness(pair, bore_diameter=reference["bore_diameter"], **kwargs)
 
 
 def _tooth_compliance(reference, fraction=None, **kwargs):
@@ -97,9 +95,9 @@ ONE_PER_GEAR = {(*ref["pair"], ref["gear_role"]): name for name, ref in reversed
 def test_the_default_tooth_within_15_percent_of_elasticity(name):
     """The default, root="fillet" (the beam over the cutter's trochoid down to the root circle,
     as ROSS has it), against FEM at every contact: measured +6.6 to +13.9 % for the paper's
-    pinion, +3.4 to +5.1 % for its wheel, +5.7 to +12.3 % for the 17-tooth pinion of a 17/80
-    pair; on the compliant side (the beam's plane sections and the body term's own fit leave it
-    softer)."""
+    pinion, +3.4 to +5.1 % for its wheel, +5.7 to +12.3 % and +4.6 to +6.4 % for the 17-tooth
+    pinion and the 80-tooth wheel of a 17/80 pair; on the compliant side (the beam's plane
+    sections and the body term's own fit leave it softer)."""
     assert gearcore.PotentialEnergyStiffness(PAIR).root == "fillet"
     reference = REFERENCES[name]
     ratio = _tooth_compliance(reference) / np.asarray(_finest(reference["compliance"]))
@@ -154,7 +152,8 @@ def test_a_crack_just_inside_the_root_circle_within_10_percent(name, fraction):
     0.44 module inside): measured within 9.2 % (the wheel's 50 % crack at 50 degrees), the
     others within 6.0 %. The strip through the tip is bounded by the 30-degree tangents of the
     root's critical section: the fillet's foot outside them carries little, as in the FEM (with
-    the real outline the three just past the root circle were 11-14 % too stiff)."""
+    the strip as wide as the tooth's profile the three just past the root circle were 11-14 %
+    too stiff)."""
     _fracture_against_fem(name, fraction, 0.10)
 
 

@@ -28,13 +28,9 @@ def _case(reference: dict) -> tuple[str, float, np.ndarray, str, np.ndarray, dic
     two crack models) of a reference."""
     finest = max(reference["crack"]["compliance"], key=int)
     z1, z2 = reference["pair"]
-    bore = reference["bore_diameter"]
+    pair = gearcore.GearPair(z1=z1, z2=z2)
     models = {
-        name: gearcore.PotentialEnergyStiffness(
-            gearcore.GearPair(z1=z1, z2=z2),
-            bore_diameter=tuple(bore) if isinstance(bore, list) else bore,
-            crack_model=name,
-        )
+        name: gearcore.PotentialEnergyStiffness(pair, bore_diameter=reference["bore_diameter"], crack_model=name)
         for name in ("fracture", "sections")
     }
     return (
@@ -113,9 +109,7 @@ def by_tip(references: dict) -> list[str]:
             crack = gearcore.ToothCrack.of_thickness(fraction, gear, 0, angle, tooth_geometry=tooth)
             inside = (tooth.root_radius - math.hypot(*crack.tip(tooth))) / tooth.module
             fem_ratio = fem / np.asarray(reference["crack"]["compliance"][finest][str(fraction)])
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")  # the deep ones warn; they are what this lists
-                off = healthy / _compliance(model, gear, s, angle, fraction) / fem_ratio - 1.0
+            off = healthy / _compliance(model, gear, s, angle, fraction) / fem_ratio - 1.0
             cracks.append((inside, name, fraction, off.min(), off.max()))
     cracks.sort()
     out = ["cracks by where the tip lies (modules inside the root circle), fracture / FEM"]
@@ -127,7 +121,7 @@ def by_tip(references: dict) -> list[str]:
     ):
         worst = [max(-lo, hi) for x, _, _, lo, hi in cracks if low < x <= high]
         within = sum(w <= 0.10 for w in worst)
-        out.append(f"  {band}: {len(worst)} cracks, {within} within 10 %, worst {100 * max(worst):.1f} %")
+        out.append(f"  {band}: {len(worst)} cracks, {within} within 10 %, worst {100 * max(worst, default=0.0):.1f} %")
     return out
 
 
@@ -162,6 +156,8 @@ def plot(references: dict, out: str) -> None:
 
 
 def main(argv: list[str]) -> None:
+    # Cracks deeper in the body than the model was checked warn; the tables show how far off they are.
+    warnings.simplefilter("ignore", UserWarning)
     paths = sorted(Path(__file__).parent.glob("fem_tooth*.json"))
     references = {path.stem: json.loads(path.read_text()) for path in paths}
     if "--plot" in argv:

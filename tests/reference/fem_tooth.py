@@ -11,7 +11,8 @@ tests/reference/fem_tooth*.json (the numbers tests/model/test_fem_reference.py c
     python tests/reference/fem_tooth.py --angle 35 --levels 1,2       # fem_tooth_pinion_35.json
     python tests/reference/fem_tooth.py --gear wheel --angle 50 --levels 1,2   # fem_tooth_wheel_50.json
     python tests/reference/fem_tooth.py --pair 17,80 --bore 0.014,0.04 --levels 1,2  # fem_tooth_z17_pinion_45.json
-    python tests/reference/fem_tooth.py --pair 17,80 --bore 0.014,0.04 --gear wheel --levels 1,2  # z80_wheel_45
+    python tests/reference/fem_tooth.py --pair 17,80 --bore 0.014,0.04 --gear wheel --levels 1,2
+                                                              # fem_tooth_z80_wheel_45.json
 
 The whole gear (a tooth of a ``gearcore.GearPair``'s pinion or wheel, the paper's by default,
 and all its other teeth) is modelled in plane stress, clamped on its bore (20 mm by default),
@@ -264,21 +265,31 @@ def main(argv=None) -> None:
     )
     parser.add_argument("--angle", type=float, default=45.0, help="crack angle to the centre line, degrees")
     parser.add_argument("--levels", default="1,2,3", help="refinement levels, comma-separated")
-    parser.add_argument("--out", help="output file (default fem_tooth.json, or fem_tooth_<gear>_<angle>.json)")
+    parser.add_argument(
+        "--out",
+        help="output file (default fem_tooth.json, fem_tooth_<gear>_<angle>.json, or "
+        "fem_tooth_z<z>_<gear>_<angle>.json for another pair; needed for the paper's pair on another bore)",
+    )
     args = parser.parse_args(argv)
     z1, z2 = (int(x) for x in args.pair.split(","))
     paper = (z1, z2) == (22, 44)
+    bores = [float(x) for x in args.bore.split(",")]
+    if paper and set(bores) != {BORE_DIAMETER} and args.out is None:
+        # The default names hold the pair, gear and angle: the committed references would be overwritten.
+        parser.error("--out: needed for the paper's pair on a bore other than the default")
     pair_text = "GearPair()" if paper else f"GearPair(z1={z1}, z2={z2})"
     pair = gearcore.GearPair(z1=z1, z2=z2)
     z = pair.z1 if args.gear == "pinion" else pair.z2
-    bores = [float(x) for x in args.bore.split(",")]
     bore_diameter = bores[0] if len(bores) == 1 else bores
     geo = profile(z=z, bore_diameter=bores[0 if args.gear == "pinion" or len(bores) == 1 else 1])
     model = gearcore.PotentialEnergyStiffness(pair, bore_diameter=bore_diameter)
     s = np.linspace(0.0, model.contact_ratio, 5)
     rolls = model.rolls(s)[0 if args.gear == "pinion" else 1]
     healthy, cracked = {}, {}
-    for level in (int(x) for x in args.levels.split(",")):
+    levels = [int(x) for x in args.levels.split(",")]
+    if min(levels) < 1:
+        parser.error(f"--levels: expected refinement levels >= 1, got {args.levels}")
+    for level in levels:
         c, n = compliance(geo, rolls, level, z=z)
         healthy[str(level)] = c
         print(f"level {level}: {n} dofs, compliance " + " ".join(f"{x:.4e}" for x in c), flush=True)

@@ -34,6 +34,10 @@ angle at the base circle alpha2 = pi / (2 z) + inv(alpha0); on the flank at radi
 pressure angle phi = arccos(r_b / r) the half angle is beta = alpha2 - inv(phi), so
 h = r sin beta, x = r cos beta, and alpha1 = phi - beta = tan(phi) - alpha2.
 
+The root's critical section is ISO 6336-3's: the fillet point whose tangent is inclined 30
+degrees to the centre line (:attr:`Tooth.critical_section`). Below it :meth:`Tooth.outline`
+follows that tangent into the body, the width of material a cracked section is taken to have.
+
 A section may be weakened (a crack, a spall): :func:`compliances` takes a function that
 returns the area and second moment of each section, so the defects live elsewhere.
 """
@@ -232,9 +236,10 @@ class Tooth:
         inclination = np.arctan(np.abs(np.gradient(hs, xs)))
         below = np.flatnonzero(inclination < CRITICAL_TANGENT)
         if below.size == 0 or below[0] == 0:
+            # Seen only for 2 teeth, whose fillet leaves the root circle already flatter.
             raise ValueError(
-                f"z: the fillet of a {self.z}-tooth gear never turns to {math.degrees(CRITICAL_TANGENT):g} degrees "
-                "to its centre line (a cutter tip this large undercuts it): no critical section"
+                f"z: the fillet of a {self.z}-tooth gear has no point whose tangent is inclined "
+                f"{math.degrees(CRITICAL_TANGENT):g} degrees to its centre line: no critical section"
             )
         i = below[0]
         w = (inclination[i - 1] - CRITICAL_TANGENT) / (inclination[i - 1] - inclination[i])

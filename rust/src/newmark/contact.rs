@@ -83,6 +83,17 @@ pub(crate) fn check_run(contact: i8, states: &[i8], n_out: usize) -> Result<()> 
     Ok(())
 }
 
+/// The sign of `q - boundary` where `state` holds, for a crossing into `next`: +1 for a fall
+/// (drive to apart, apart to back contact), -1 for a rise, so that `sign (q - boundary) >= 0`
+/// while the state holds.
+pub(crate) fn holding_side(state: i8, next: i8) -> f64 {
+    if next < state {
+        1.0
+    } else {
+        -1.0
+    }
+}
+
 /// The first flank event of a step of length `h` that left `state` at `from` and ended at
 /// `end` ((q, q') each): `(s, boundary, next)`, the time into the step where the step's Hermite
 /// interpolant reaches the state's boundary q, and the state beyond it; `None` while the step
@@ -95,12 +106,7 @@ pub(crate) fn crossing(state: i8, gap: f64, h: f64, from: (f64, f64), end: (f64,
         BACK if end.0 > -gap => (-gap, APART),
         _ => return None,
     };
-    // g >= 0 on the side of the boundary where the state holds.
-    let sign = if state == DRIVE || state == APART && boundary < 0.0 {
-        1.0
-    } else {
-        -1.0
-    };
+    let sign = holding_side(state, next);
     let g = |s: f64| sign * (hermite(h, from, end, s) - boundary);
     if !(g(h) < 0.0 && g(0.0) >= 0.0) {
         return None;

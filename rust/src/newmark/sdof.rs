@@ -567,12 +567,7 @@ impl SdofStepper<'_, '_> {
             let Some((by, boundary, next)) = self.event_in_step(state, rest, from, end, load) else {
                 break;
             };
-            // g >= 0 on the side of the boundary where the state holds.
-            let sign = if state == DRIVE || state == APART && boundary < 0.0 {
-                1.0
-            } else {
-                -1.0
-            };
+            let sign = contact::holding_side(state, next);
             let fa = force_at(done);
             let q = |s: f64| match self.method {
                 Method::Newmark(_) => contact::hermite(rest, from, end, s),

@@ -18,7 +18,7 @@ use super::level::Level;
 use super::{short_step, solve, Ndof, NdofStepper};
 use crate::error::{GearError, Result};
 use crate::force::Force;
-use crate::newmark::contact::{hermite, Backlash, APART, BACK, DRIVE, MAX_EVENTS_PER_STEP};
+use crate::newmark::contact::{hermite, holding_side, Backlash, APART, BACK, DRIVE, MAX_EVENTS_PER_STEP};
 use crate::newmark::{Fused, Grid, Method, Plain, Recorder};
 
 /// A contact-loss run inside a call.
@@ -299,12 +299,7 @@ impl<'s> NdofStepper<'s, '_> {
             let Some((boundary, next)) = event else {
                 break;
             };
-            // g >= 0 on the side of the boundary where the state holds.
-            let sign = if state == DRIVE || state == APART && boundary < 0.0 {
-                1.0
-            } else {
-                -1.0
-            };
+            let sign = holding_side(state, next);
             let (mut a, mut b) = (0.0, by);
             for _ in 0..80 {
                 let mid = 0.5 * (a + b);
