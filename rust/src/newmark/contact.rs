@@ -83,6 +83,17 @@ pub(crate) fn check_run(contact: i8, states: &[i8], n_out: usize) -> Result<()> 
     Ok(())
 }
 
+/// The boundary a displacement `q` reached from `state` lies beyond, and the state there:
+/// `None` while `q` is still in `state`.
+pub(crate) fn crossed(state: i8, gap: f64, q: f64) -> Option<(f64, i8)> {
+    match state {
+        DRIVE => (q < 0.0).then_some((0.0, APART)),
+        APART if q > 0.0 => Some((0.0, DRIVE)),
+        APART => (q < -gap).then_some((-gap, BACK)),
+        _ => (q > -gap).then_some((-gap, APART)),
+    }
+}
+
 /// The sign of `q - boundary` where `state` holds, for a crossing into `next`: +1 for a fall
 /// (drive to apart, apart to back contact), -1 for a rise, so that `sign (q - boundary) >= 0`
 /// while the state holds.
@@ -99,13 +110,7 @@ pub(crate) fn holding_side(state: i8, next: i8) -> f64 {
 /// interpolant reaches the state's boundary q, and the state beyond it; `None` while the step
 /// stays in `state` or only grazes its boundary within rounding.
 pub(crate) fn crossing(state: i8, gap: f64, h: f64, from: (f64, f64), end: (f64, f64)) -> Option<(f64, f64, i8)> {
-    let (boundary, next) = match state {
-        DRIVE if end.0 < 0.0 => (0.0, APART),
-        APART if end.0 > 0.0 => (0.0, DRIVE),
-        APART if end.0 < -gap => (-gap, BACK),
-        BACK if end.0 > -gap => (-gap, APART),
-        _ => return None,
-    };
+    let (boundary, next) = crossed(state, gap, end.0)?;
     let sign = holding_side(state, next);
     let g = |s: f64| sign * (hermite(h, from, end, s) - boundary);
     if !(g(h) < 0.0 && g(0.0) >= 0.0) {
@@ -392,6 +397,16 @@ mod tests {
                 "{state}: {s} {b} {next}"
             );
         }
+        // Each state's own range holds it: q = 0 is still apart, -gap too.
+        assert_eq!(
+            [
+                crossed(DRIVE, 0.5, 1e-9),
+                crossed(APART, 0.5, 0.0),
+                crossed(APART, 0.5, -0.5),
+                crossed(BACK, 0.5, -0.6)
+            ],
+            [None; 4]
+        );
         // None for a step that stays in its state, or that starts beyond it by rounding.
         let (from, end) = line(1.0, -0.25);
         assert!(crossing(DRIVE, 0.5, 2.0, from, end).is_none());

@@ -18,7 +18,7 @@ use super::level::Level;
 use super::{short_step, solve, Ndof, NdofStepper};
 use crate::error::{GearError, Result};
 use crate::force::Force;
-use crate::newmark::contact::{hermite, holding_side, Backlash, APART, BACK, DRIVE, MAX_EVENTS_PER_STEP};
+use crate::newmark::contact::{crossed, hermite, holding_side, Backlash, APART, BACK, DRIVE, MAX_EVENTS_PER_STEP};
 use crate::newmark::{Fused, Grid, Method, Plain, Recorder};
 
 /// A contact-loss run inside a call.
@@ -274,25 +274,19 @@ impl<'s> NdofStepper<'s, '_> {
         for _ in 0..MAX_EVENTS_PER_STEP {
             let ((q0, dq0), (q1, dq1)) = (self.q_of(start), self.q_of(x));
             let len = t1 - t;
-            let crossed = |q: f64| match state {
-                DRIVE => (q < 0.0).then_some((0.0, APART)),
-                APART if q > 0.0 => Some((0.0, DRIVE)),
-                APART => (q < -gap).then_some((-gap, BACK)),
-                _ => (q > -gap).then_some((-gap, APART)),
-            };
             let mut by = len;
-            let mut event = crossed(q1);
+            let mut event = crossed(state, gap, q1);
             if event.is_none() && self.method == Method::Exact {
                 // A dip through the boundary and back inside a (long) exact step: the extrema of
                 // the Hermite cubic of q guess where, the exact partial step decides.
                 if let Some(s) = hermite_extrema(len, (q0, dq0), (q1, dq1))
                     .into_iter()
                     .flatten()
-                    .find(|&s| crossed(hermite(len, (q0, dq0), (q1, dq1), s)).is_some())
+                    .find(|&s| crossed(state, gap, hermite(len, (q0, dq0), (q1, dq1), s)).is_some())
                 {
                     trial.copy_from_slice(start);
                     self.mode_step(state, t, t + s, trial)?;
-                    event = crossed(self.q_of(trial).0);
+                    event = crossed(state, gap, self.q_of(trial).0);
                     by = s;
                 }
             }
