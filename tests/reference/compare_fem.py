@@ -34,7 +34,7 @@ def _case(reference: dict) -> tuple[str, float, np.ndarray, str, np.ndarray, dic
         for name in ("fracture", "sections")
     }
     return (
-        reference.get("gear_role", "pinion"),
+        reference["gear_role"],
         reference["crack"]["angle_deg"],
         np.asarray(reference["positions"]),
         finest,
@@ -51,13 +51,40 @@ def _compliance(model, gear: str, s: np.ndarray, angle: float, fraction=None) ->
     return sum(model.components(gear, s, defects).values())
 
 
-def rows(reference: dict, markdown: bool = False) -> list[str]:
+def _cracks(reference: dict) -> tuple[np.ndarray, list[dict]]:
+    """The default model's healthy compliance over FEM's at the contacts, and for each crack of a
+    reference: its fraction, where its tip lies (modules inside the root circle; negative:
+    outside), FEM's cracked/healthy ratio, each model's ratio over it minus one, and the
+    compliance the fracture model adds over what FEM's crack adds."""
     gear, angle, s, finest, fem, models = _case(reference)
-    healthy = _compliance(models["fracture"], gear, s, angle)
+    tooth = models["fracture"].tooth(gear)
+    healthy = _compliance(models["fracture"], gear, s, angle)  # no crack: the same in both models
+    cracks = []
+    for fraction in reference["crack"]["fractions"]:
+        crack = gearcore.ToothCrack.of_thickness(fraction, gear, 0, angle, tooth_geometry=tooth)
+        cracked_fem = np.asarray(reference["crack"]["compliance"][finest][str(fraction)])
+        fem_ratio = fem / cracked_fem
+        cracked = {name: _compliance(model, gear, s, angle, fraction) for name, model in models.items()}
+        off = {name: healthy / cracked[name] / fem_ratio - 1.0 for name in models}
+        cracks.append(
+            dict(
+                fraction=fraction,
+                inside=(tooth.root_radius - math.hypot(*crack.tip(tooth))) / tooth.module,
+                fem_ratio=fem_ratio,
+                added=(cracked["fracture"] - healthy) / (cracked_fem - fem),
+                **off,
+            )
+        )
+    return healthy / fem, cracks
+
+
+def rows(reference: dict, markdown: bool = False) -> list[str]:
+    gear, angle, s, finest, fem, _ = _case(reference)
+    healthy, cracks = _cracks(reference)
     title = f"{reference['gear']['z']}-tooth {gear}, cracks at {angle:g} deg (level {finest})"
     if markdown:
         out = [
-            f"{title}; healthy model / FEM " + ", ".join(f"{x:.3f}" for x in healthy / fem) + ":",
+            f"{title}; healthy model / FEM " + ", ".join(f"{x:.3f}" for x in healthy) + ":",
             "",
             "| crack | FEM ratio at s = " + ", ".join(f"{x:.2f}" for x in s) + " | fracture / FEM | sections / FEM |",
             "|---|---|---|---|",
@@ -67,27 +94,22 @@ def rows(reference: dict, markdown: bool = False) -> list[str]:
             title,
             "  contact s               " + " ".join(f"{x:6.2f}" for x in s),
             "  healthy FEM, 1e-9 m/N   " + " ".join(f"{x * 1e9:6.3f}" for x in fem),
-            "  default model / FEM     " + " ".join(f"{x:6.3f}" for x in healthy / fem),
+            "  default model / FEM     " + " ".join(f"{x:6.3f}" for x in healthy),
             "  crack  FEM ratio at the contacts        fracture / FEM   added / FEM    sections / FEM",
         ]
-    for fraction in reference["crack"]["fractions"]:
-        cracked_fem = np.asarray(reference["crack"]["compliance"][finest][str(fraction)])
-        fem_ratio = fem / cracked_fem
-        cracked = _compliance(models["fracture"], gear, s, angle, fraction)
-        fracture = healthy / cracked / fem_ratio - 1.0
-        added = (cracked - healthy) / (cracked_fem - fem)
-        sections = healthy / _compliance(models["sections"], gear, s, angle, fraction) / fem_ratio - 1.0
+    for c in cracks:
+        fracture, sections, added = c["fracture"], c["sections"], c["added"]
         if markdown:
             out.append(
-                f"| {fraction:.1f} | "
-                + " ".join(f"{x:.3f}" for x in fem_ratio)
+                f"| {c['fraction']:.1f} | "
+                + " ".join(f"{x:.3f}" for x in c["fem_ratio"])
                 + f" | {100 * fracture.min():+.1f} to {100 * fracture.max():+.1f} %"
                 + f" | {100 * sections.min():+.1f} to {100 * sections.max():+.1f} % |"
             )
             continue
         out.append(
-            f"  {fraction:4.1f}   "
-            + " ".join(f"{x:.3f}" for x in fem_ratio)
+            f"  {c['fraction']:4.1f}   "
+            + " ".join(f"{x:.3f}" for x in c["fem_ratio"])
             + f"   {100 * fracture.min():+5.1f}..{100 * fracture.max():+5.1f} %"
             + f"   {added.min():.2f}..{added.max():.2f}"
             + f"   {100 * sections.min():+5.1f}..{100 * sections.max():+5.1f} %"
@@ -99,19 +121,11 @@ def by_tip(references: dict) -> list[str]:
     """Every crack sorted by how far its tip lies inside the root circle (modules; negative:
     outside), with the fracture model's ratio over FEM's, and a count per band: outside the root
     circle, up to CHECKED_INSIDE_ROOT inside it (where the model does not warn), deeper."""
-    cracks = []
-    for name, reference in references.items():
-        gear, angle, s, finest, fem, models = _case(reference)
-        model = models["fracture"]
-        tooth = model.tooth(gear)
-        healthy = _compliance(model, gear, s, angle)
-        for fraction in reference["crack"]["fractions"]:
-            crack = gearcore.ToothCrack.of_thickness(fraction, gear, 0, angle, tooth_geometry=tooth)
-            inside = (tooth.root_radius - math.hypot(*crack.tip(tooth))) / tooth.module
-            fem_ratio = fem / np.asarray(reference["crack"]["compliance"][finest][str(fraction)])
-            off = healthy / _compliance(model, gear, s, angle, fraction) / fem_ratio - 1.0
-            cracks.append((inside, name, fraction, off.min(), off.max()))
-    cracks.sort()
+    cracks = sorted(
+        (c["inside"], name, c["fraction"], c["fracture"].min(), c["fracture"].max())
+        for name, reference in references.items()
+        for c in _cracks(reference)[1]
+    )
     out = ["cracks by where the tip lies (modules inside the root circle), fracture / FEM"]
     out += [f"  {x:+5.2f}  {name:26s} {f:.1f}  {100 * lo:+6.1f}..{100 * hi:+6.1f} %" for x, name, f, lo, hi in cracks]
     for band, low, high in (
