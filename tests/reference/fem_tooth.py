@@ -62,7 +62,8 @@ def involute(a):
 
 def profile(z=Z, m=MODULE, alpha=ALPHA, n_fillet=400, bore_diameter=BORE_DIAMETER):
     """The right half of the tooth as (r, half angle) tables: the fillet (transition curve)
-    from the root circle to the form circle, then the involute to the tip; and the gear's bore."""
+    from the root circle to the form circle, then the involute to the tip; and the gear's tooth
+    count and bore."""
     rp, rb, ra, rf = m * z / 2, m * z / 2 * math.cos(alpha), m * z / 2 + m, m * z / 2 - 1.25 * m
     rho = 0.25 * m / (1.0 - math.sin(alpha))
     a1 = 1.25 * m - rho
@@ -80,11 +81,19 @@ def profile(z=Z, m=MODULE, alpha=ALPHA, n_fillet=400, bore_diameter=BORE_DIAMETE
     t = np.concatenate([t_fil, t_inv[1:]])
     order = np.argsort(r)
     return dict(
-        rf=rf, ra=ra, rb=rb, r=r[order], t=t[order], r_form=r_form, half_base=half_base, bore_diameter=bore_diameter
+        z=z,
+        rf=rf,
+        ra=ra,
+        rb=rb,
+        r=r[order],
+        t=t[order],
+        r_form=r_form,
+        half_base=half_base,
+        bore_diameter=bore_diameter,
     )
 
 
-def mesh(geo, level=1, z=Z, crack=None):
+def mesh(geo, level=1, crack=None):
     """Triangles of the whole gear from gmsh, as a skfem MeshTri, and the nodes on the crack.
 
     The outline is each tooth's two flanks (polylines through the fillet and the involute), its
@@ -95,7 +104,7 @@ def mesh(geo, level=1, z=Z, crack=None):
     Returns (mesh, crack_nodes), the crack's nodes in order from its start (None without one)."""
     import gmsh
 
-    r, t, rf, ra, r_form = geo["r"], geo["t"], geo["rf"], geo["ra"], geo["r_form"]
+    z, r, t, rf, ra, r_form = geo["z"], geo["r"], geo["t"], geo["rf"], geo["ra"], geo["r_form"]
     fillet = r <= r_form
     n_fillet, n_involute = 30, 30
     radii = np.concatenate(
@@ -191,7 +200,7 @@ def crack_segment(geo, fraction, angle=45.0):
     return start, start + length * np.array([-math.sin(nu), -math.cos(nu)])
 
 
-def compliance(geo, rolls, level=1, crack=None, z=Z):
+def compliance(geo, rolls, level=1, crack=None):
     """Tooth compliance (m/N, face width WIDTH) of tooth 0 for contacts at roll distances
     ``rolls`` (m) along its line of action from the base tangent point; ``crack``: a
     :func:`crack_segment` cut into the loaded flank's root."""
@@ -199,7 +208,7 @@ def compliance(geo, rolls, level=1, crack=None, z=Z):
     from skfem import Basis, ElementTriP2, ElementVector, asm
     from skfem.models.elasticity import lame_parameters, linear_elasticity
 
-    m, path = mesh(geo, level, z, crack)
+    m, path = mesh(geo, level, crack)
     if crack is not None:
         m = gmsh_mesh.slit(m, path, crack)
     basis = Basis(m, ElementVector(ElementTriP2()))
@@ -281,7 +290,7 @@ def main(argv=None) -> None:
     pair = gearcore.GearPair(z1=z1, z2=z2)
     z = pair.z1 if args.gear == "pinion" else pair.z2
     bore_diameter = bores[0] if len(bores) == 1 else bores
-    geo = profile(z=z, bore_diameter=bores[0 if args.gear == "pinion" or len(bores) == 1 else 1])
+    geo = profile(z=z, bore_diameter=bores[-1] if args.gear == "wheel" else bores[0])
     model = gearcore.PotentialEnergyStiffness(pair, bore_diameter=bore_diameter)
     s = np.linspace(0.0, model.contact_ratio, 5)
     rolls = model.rolls(s)[0 if args.gear == "pinion" else 1]
@@ -290,12 +299,12 @@ def main(argv=None) -> None:
     if min(levels) < 1:
         parser.error(f"--levels: expected refinement levels >= 1, got {args.levels}")
     for level in levels:
-        c, n = compliance(geo, rolls, level, z=z)
+        c, n = compliance(geo, rolls, level)
         healthy[str(level)] = c
         print(f"level {level}: {n} dofs, compliance " + " ".join(f"{x:.4e}" for x in c), flush=True)
         cracked[str(level)] = {}
         for fraction in FRACTIONS:
-            c, n = compliance(geo, rolls, level, crack_segment(geo, fraction, args.angle), z=z)
+            c, n = compliance(geo, rolls, level, crack_segment(geo, fraction, args.angle))
             cracked[str(level)][str(fraction)] = c
             ratio = np.array(healthy[str(level)]) / np.array(c)
             print(f"  crack {fraction}: {n} dofs, stiffness ratio " + " ".join(f"{x:.4f}" for x in ratio), flush=True)
