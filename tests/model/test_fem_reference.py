@@ -1,6 +1,6 @@
 """The potential-energy tooth against finite-element references (plane stress, quadratic
-triangles on a gmsh mesh, the whole gear clamped on its 20 mm bore, the trochoidal fillet the
-rack cutter leaves): the numbers in tests/reference/fem_tooth*.json, made by
+triangles on a gmsh mesh, the whole gear clamped on its bore, 20 mm for the paper's pair, the
+trochoidal fillet the rack cutter leaves): the numbers in tests/reference/fem_tooth*.json, made by
 tests/reference/fem_tooth.py (scikit-fem and gmsh, the [fem] extra). The FEM deflection is read
 along the load where the line of action crosses the tooth's centre line, so it holds the
 bending, shear, axial, body and crack parts, the sum of ``components`` (no Hertz).
@@ -8,8 +8,8 @@ bending, shear, axial, body and crack parts, the sum of ``components`` (no Hertz
 fem_tooth.json (the pinion, 45-degree cracks) is the case the crack model was first compared
 with; the wheel's 44-tooth gear and the pinion's 30- and 60-degree cracks were computed after
 that model was written, and the pinion's 35-degree and the wheel's 50-degree cracks after the
-strip was bounded by the critical section's tangents, as were the 17-tooth pinion and the 80-tooth
-wheel of a 17/80 pair (held out of both)."""
+strip was bounded by the critical section's tangents, as were the 17-tooth pinion and the
+80-tooth wheel of a 17/80 pair (held out of both)."""
 
 import json
 from pathlib import Path
@@ -38,7 +38,7 @@ def _model(reference, **kwargs):
 
 def _tooth_compliance(reference, fraction=None, **kwargs):
     model = _model(reference, **kwargs)
-    gear = reference.get("gear_role", "pinion")
+    gear = reference["gear_role"]
     s = np.asarray(reference["positions"])
     assert model.rolls(s)[0 if gear == "pinion" else 1] == pytest.approx(reference["rolls"], rel=1e-12)
     defects = []
@@ -107,7 +107,7 @@ def test_the_default_tooth_within_15_percent_of_elasticity(name):
 def _tip_inside_root_circle(reference, fraction):
     """How far the crack's tip lies inside the root circle, in modules (negative: outside)."""
     model = _model(reference)
-    gear = reference.get("gear_role", "pinion")
+    gear = reference["gear_role"]
     tooth = model.tooth(gear)
     crack = gearcore.ToothCrack.of_thickness(fraction, gear, 0, reference["crack"]["angle_deg"], tooth_geometry=tooth)
     return (tooth.root_radius - float(np.hypot(*crack.tip(tooth)))) / tooth.module
