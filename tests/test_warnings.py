@@ -20,7 +20,7 @@ TRIGGERS = {
     "deep crack, simulate": lambda: gearcore.simulate(stiffness=MODEL, defects=[DEEP], duration=0.01),
     "deep crack, cycle": lambda: MODEL.cycle(16, [DEEP]),
     "deep crack, components": lambda: MODEL.components("pinion", np.array([0.2]), [DEEP]),
-    "bore outside the fit": lambda: gearcore.PotentialEnergyStiffness(bore_diameter=0.005, fillet_foundation=True),
+    REFUSED: lambda: gearcore.PotentialEnergyStiffness(bore_diameter=0.005, fillet_foundation=True),
     "deprecated bore_ratio": lambda: gearcore.PotentialEnergyStiffness(bore_ratio=0.5),
     "ISO profile shift": lambda: gearcore.iso6336_stiffness(gearcore.GearPair(), x1=1.5, x2=1.0),
     "nperseg too long": lambda: gearcore.welch(np.ones(64), 1000.0, nperseg=128),
